@@ -180,16 +180,26 @@ def simulate_command(
 
 
 # --- calibration: calibrate, validate -----------------------------------------------------------
-@app.command("calibrate")
+calibrate_app = typer.Typer(invoke_without_command=True,
+                            help="Calibration in two scales (DESIGN §4): `calibrate fill` on element tests, "
+                                 "then `calibrate` for the slice model's structure parameter on MEANO-1.")
+app.add_typer(calibrate_app, name="calibrate")
+
+
+@calibrate_app.callback()
 def calibrate_command(
-    seeds: Annotated[str, typer.Option(help="Packing seeds, comma-separated")] = "0,1",
+    ctx: typer.Context,
+    seeds: Annotated[str, typer.Option(help="Packing seeds, comma-separated")] = "0,1,2",
     resolution: Annotated[str, typer.Option(help="Disk-size preset: tiny, campaign, paper")] = "campaign",
-    max_evals: Annotated[int, typer.Option(min=2, max=40, help="Evaluations per searched parameter")] = 10,
+    slice_models: Annotated[str, typer.Option(help="Slice models to fit, comma-separated (B, C)")] = "B,C",
+    max_evals: Annotated[int, typer.Option(min=2, max=40, help="Evaluations per slice model")] = 8,
     data_dir: Annotated[Optional[str], typer.Option(help="Data folder (default: the repository's data/)")] = None,
     package_copy: Annotated[bool, typer.Option(help="Also make it the packaged default set")] = True,
 ) -> None:
-    """Fit the fill stiffness (and, if needed, a bond-strength scale) to the Meano test (MEANO-1)."""
-    from embank_design.config import RESOLUTIONS
+    """Fit each slice model's structure parameter to the Meano test (MEANO-1); fill untouched."""
+    if ctx.invoked_subcommand is not None:
+        return
+    from embank_design.config import RESOLUTIONS, SLICE_MODELS
 
     if resolution not in RESOLUTIONS:
         fail(f"resolution={resolution!r} is not one of {', '.join(RESOLUTIONS)}")
@@ -197,17 +207,39 @@ def calibrate_command(
         seed_list = tuple(int(x) for x in seeds.split(","))
     except ValueError:
         fail(f"seeds={seeds!r} is not a comma-separated list of integers")
+    models = tuple(m.strip() for m in slice_models.split(",") if m.strip())
+    for m in models:
+        if m not in SLICE_MODELS:
+            fail(f"slice_models={slice_models!r}: {m!r} is not one of {', '.join(SLICE_MODELS)}")
     from embank_design.calibration.calibrate import calibrate, write_calibration
     from embank_design.campaign.paths import data_dir as resolve_data
 
-    rec = calibrate(seed_list, resolution, max_evals=max_evals, log=lambda m: typer.echo(m, err=True))
+    rec = calibrate(seed_list, resolution, models, max_evals=max_evals, log=lambda m: typer.echo(m, err=True))
     for p in write_calibration(rec, resolve_data(data_dir), package_copy):
         typer.echo(f"wrote {p}")
-    a, sp = rec["achieved"], rec["seed_spread"]
-    typer.echo(f"calibrated soil kn = {rec['materials']['soil_kn_N_m']:.3g} N/m, bond scale "
-               f"{rec['materials']['bond_strength_scale']:.3g}: penetration {a['uphill_penetration_m']:.3f} m "
-               f"(target 0.6, seed sd {sp['uphill_penetration_m']['sd']:.3f}), downhill "
-               f"{a['downhill_displacement_m']:.3f} m (target 0.17, seed sd {sp['downhill_displacement_m']['sd']:.3f})")
+    for name, fit in rec["slice_models"].items():
+        typer.echo(f"slice model {name}: {fit['parameter_name']} = {fit['parameter']:.3g} -> {fit['status']}")
+
+
+@calibrate_app.command("fill")
+def calibrate_fill_command(
+    resolution: Annotated[str, typer.Option(help="Disk-size preset of the samples: tiny, campaign, paper")] = "campaign",
+    seed: Annotated[int, typer.Option(help="Packing seed of the samples")] = 0,
+    data_dir: Annotated[Optional[str], typer.Option(help="Data folder (default: the repository's data/)")] = None,
+    package_copy: Annotated[bool, typer.Option(help="Also make it the packaged fill set")] = True,
+) -> None:
+    """Fit the fill micro-parameters on element tests: biaxial at 20/50/100 kPa, direct shear on a
+    geogrid chain, chain tension (DESIGN §4.1)."""
+    from embank_design.config import RESOLUTIONS
+
+    if resolution not in RESOLUTIONS:
+        fail(f"resolution={resolution!r} is not one of {', '.join(RESOLUTIONS)}")
+    from embank_design.calibration.element import calibrate_fill
+    from embank_design.campaign.paths import data_dir as resolve_data
+
+    for p in calibrate_fill(resolution, seed, resolve_data(data_dir), package_copy,
+                            log=lambda m: typer.echo(m, err=True)):
+        typer.echo(f"wrote {p}")
 
 
 @app.command("validate")

@@ -19,6 +19,12 @@ from typing import Any
 SHAPES = ("cubic", "spherical")
 RESOLUTIONS = ("tiny", "campaign", "paper")
 
+# How the 3D block maps onto the 2D slice (DESIGN §2): name -> (parameter name, valid range, prior).
+#   B: equivalent block at real density, mass m/L per metre, L = kappa·b (Hofmann et al. 2013: 5–6).
+#   C: true block section and density on a slice of width b, fill resisted out of plane by the
+#      side planes; psi scales the side shear stress (prior 1).
+SLICE_MODELS = {"B": ("kappa", (2.0, 20.0), 5.5), "C": ("psi", (0.3, 3.0), 1.0)}
+
 
 class SpecError(ValueError):
     """A parameter outside its valid range. The message is one line: name, value, range."""
@@ -190,6 +196,9 @@ class CaseSpec:
     effects : tuple of (effect name, strength) pairs (DESIGN §10); strength 0 = off
     impact_number : 1 for a fresh embankment, n for the n-th impact on the same spot
     max_time_s : longest simulated impact time [s], [0.05, 10]
+    slice_model : how the 3D block maps onto the slice, a key of SLICE_MODELS (DESIGN §2)
+    slice_parameter : the slice model's parameter (kappa for B [-], psi for C [-]); None = the
+        calibrated value shipped with the material set (the prior if none ships)
     """
 
     embankment: EmbankmentSpec = field(default_factory=EmbankmentSpec)
@@ -199,8 +208,11 @@ class CaseSpec:
     effects: tuple[tuple[str, float], ...] = ()
     impact_number: int = 1
     max_time_s: float = 1.5
+    slice_model: str = "B"
+    slice_parameter: float | None = None
 
     def __post_init__(self) -> None:
+        check_slice(self.slice_model, self.slice_parameter)
         g = self.embankment.geometry
         check_range("impact_height_m", self.impact_height_m, 0.0, g.height_m, "m", low_open=True)
         check_range("seed", self.seed, 0, 2**31 - 1)
@@ -211,6 +223,15 @@ class CaseSpec:
     @property
     def sp_over_h(self) -> float:
         return self.embankment.geometry.sp_over_h(self.impact_height_m)
+
+
+def check_slice(slice_model: str, slice_parameter: float | None) -> None:
+    """Refuse an unknown slice model or a parameter outside its range (DESIGN §2)."""
+    if slice_model not in SLICE_MODELS:
+        raise SpecError(f"slice_model={slice_model!r} is not one of {', '.join(SLICE_MODELS)}")
+    if slice_parameter is not None:
+        name, (lo, hi), _ = SLICE_MODELS[slice_model]
+        check_range(f"slice_parameter ({name} of slice model {slice_model})", slice_parameter, lo, hi)
 
 
 def to_dict(spec: Any) -> dict:
@@ -232,6 +253,8 @@ def case_from_dict(d: dict) -> CaseSpec:
         effects=tuple(tuple(e) for e in d.get("effects", ())),
         impact_number=d.get("impact_number", 1),
         max_time_s=d.get("max_time_s", 1.5),
+        slice_model=d.get("slice_model", "B"),
+        slice_parameter=d.get("slice_parameter"),
     )
 
 

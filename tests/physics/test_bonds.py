@@ -130,3 +130,24 @@ def test_contact_bond_tension_and_rupture():
     m.run(steps=5000)
     assert m.bonds.broken[0] == 1
     assert m.disks.x[idx[1]] - 2 * R > 1e-3
+
+
+def test_contact_bond_across_a_gap_starts_force_free():
+    # a bond formed between disks 1 mm apart takes that distance as its reference: no force at
+    # formation (a bond may never start in tension, which used to break bonds before any load)
+    m = Model(gravity_m_s2=0.0)
+    m.add_material(Material("soil", 1e7, 1e7, mu=0.5))
+    gap = 1e-3
+    idx = m.add_disks([0.0, 2 * R + gap], [0.0, 0.0], [R, R], 2000.0, "soil")
+    b = m.add_contact_bond(idx[0], idx[1], 5e6, 5e6, normal_strength_N=1000.0, shear_strength_N=1000.0)
+    assert m.bonds.d0[b[0]] == pytest.approx(2 * R + gap, rel=1e-12)
+    m.set_phase(dt_safety=0.3)
+    m.run(steps=100)
+    assert m.bonds.broken[0] == 0
+    assert abs(m.bonds.fn[0]) < 1e-9          # exact: nothing moves, the spring is at its reference
+    # a bond at an overlapping contact keeps the contact's compression (reference ri + rj)
+    m2 = Model(gravity_m_s2=0.0)
+    m2.add_material(Material("soil", 1e7, 1e7, mu=0.5))
+    idx2 = m2.add_disks([0.0, 2 * R - gap], [0.0, 0.0], [R, R], 2000.0, "soil")
+    b2 = m2.add_contact_bond(idx2[0], idx2[1], 5e6, 5e6, 1000.0, 1000.0)
+    assert m2.bonds.d0[b2[0]] == pytest.approx(2 * R, rel=1e-12)

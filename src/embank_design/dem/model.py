@@ -23,6 +23,7 @@ from embank_design.dem import state as st
 from embank_design.dem.kernels import neighbours as knb
 from embank_design.dem.kernels.bonds import bond_elastic_energy
 from embank_design.dem.kernels.rolling import rolling_elastic_energy
+from embank_design.dem.kernels.side_shear import side_shear_elastic_energy
 from embank_design.dem.kernels.energy import max_unbalanced_force, state_energies
 from embank_design.dem.kernels.step import P_ALPHA, P_DT, P_G, P_SKIN, compute_forces, run_chunk
 from embank_design.dem.materials import Material, MaterialTable
@@ -69,6 +70,7 @@ class Model:
         self._forces_valid = False
         self._ref = None
         self.roll = self._empty_roll(0, k_slots)
+        self.side = st.empty_side()
 
     # ---- building ----------------------------------------------------------------------------
     def add_material(self, material: Material) -> int:
@@ -105,8 +107,28 @@ class Model:
         new.x_ref[:] = np.inf  # force a neighbour rebuild
         first = len(self.disks.x)
         self.disks = st.concat(self.disks, new)
+        if len(self.side.k):
+            pad = st.empty_side(n)
+            pad.ax[:], pad.ay[:] = x, y
+            self.side = st.concat(self.side, pad)
         self._grow_neighbours()
         return np.arange(first, first + n)
+
+    def set_side_shear(self, k_N_m: np.ndarray, fmax_N: np.ndarray) -> None:
+        """Out-of-plane side drag on every disk (kernels/side_shear.py): stiffness k [N/m per m]
+        and cap [N/m] per disk, anchored at the present positions; zero arrays switch it off."""
+        n = len(self.disks.x)
+        k, f = np.asarray(k_N_m, float), np.asarray(fmax_N, float)
+        if k.shape != (n,) or f.shape != (n,):
+            raise ValueError(f"side shear arrays must have one value per disk ({n}), got {k.shape}, {f.shape}")
+        if np.any(k < 0) or np.any(f < 0):
+            raise ValueError("side shear stiffness and cap must be >= 0")
+        self.side = st.SideShear(self.disks.x.copy(), self.disks.y.copy(), k.copy(), f.copy())
+        self._forces_valid = False
+
+    def clear_side_shear(self) -> None:
+        self.side = st.empty_side()
+        self._forces_valid = False
 
     def release(self, index: np.ndarray) -> None:
         """Let held (fixed) disks move freely from rest."""
@@ -171,12 +193,17 @@ class Model:
 
     def add_contact_bond(self, i, j, kn_N_m: float, ks_N_m: float, normal_strength_N: float,
                          shear_strength_N: float) -> np.ndarray:
-        """Contact bonds between disks i[k] and j[k] (PFC contact bond; strengths in N/m)."""
+        """Contact bonds between disks i[k] and j[k] (PFC contact bond; strengths in N/m).
+
+        Reference distance d0 = max(distance now, ri + rj): a bond at a touching contact takes
+        over the contact's compression, one across a gap starts force-free (never in tension)."""
         i, j = np.atleast_1d(i), np.atleast_1d(j)
+        d = self.disks
         b = st.empty_bonds(len(i))
         b.i[:], b.j[:] = i, j
         b.kind[:] = st.BOND_CONTACT
         b.kn[:], b.ks[:], b.sn[:], b.ss[:] = kn_N_m, ks_N_m, normal_strength_N, shear_strength_N
+        b.d0[:] = np.maximum(np.hypot(d.x[j] - d.x[i], d.y[j] - d.y[i]), d.r[i] + d.r[j])
         return self._add_bonds(b)
 
     def add_parallel_bond(self, i, j, kn_Pa_m: float, ks_Pa_m: float, radius_multiplier: float,
@@ -223,6 +250,8 @@ class Model:
             raise ValueError("cannot remove clump members")
         new_index = np.cumsum(keep) - 1
         self.disks = st.select(self.disks, np.nonzero(keep)[0])
+        if len(self.side.k):
+            self.side = st.select(self.side, np.nonzero(keep)[0])
         bk = keep[self.bonds.i] & keep[self.bonds.j]
         self.bonds = st.select(self.bonds, np.nonzero(bk)[0])
         self.bonds.i[:] = new_index[self.bonds.i]
@@ -321,6 +350,8 @@ class Model:
             kb = np.where(b.kind == st.BOND_PARALLEL, np.maximum(b.kn, b.ks) * 2.0 * b.rad, np.maximum(b.kn, b.ks))
             np.add.at(k, b.i[intact], kb[intact])
             np.add.at(k, b.j[intact], kb[intact])
+        if len(self.side.k) == len(k):
+            k = k + self.side.k      # the side springs of slice model C stiffen each disk
         loose = d.clump < 0  # fixed disks too: a prescribed disk still sets the bond's pace
         dts = [np.inf]
         if loose.any():
@@ -353,7 +384,7 @@ class Model:
         if not self._forces_valid:
             self._rebuild()
             self.n_broken += compute_forces(self.disks, self.clumps, self.walls, self.mats, self.bonds,
-                                            self.nb, self.roll, p, self.ledger)
+                                            self.nb, self.roll, self.side, p, self.ledger)
             self._forces_valid = True
 
     def _rebuild(self) -> None:
@@ -380,6 +411,7 @@ class Model:
         while done < steps:
             n = min(chunk, steps - done)
             k, nbroken = run_chunk(self.disks, self.clumps, self.walls, self.mats, self.bonds, self.nb, self.roll,
+                                   self.side,
                                    self.params, self.ledger, n)
             self.n_broken += nbroken
             done += k
@@ -408,11 +440,12 @@ class Model:
             "elastic_contacts": e[3] + (rolling_elastic_energy(self.disks, self.nb, self.mats, self.roll)
                                         if len(self.roll.mr) else 0.0),
             "elastic_bonds": bond_elastic_energy(self.disks, self.bonds),
+            "elastic_side": side_shear_elastic_energy(self.disks, self.side) if len(self.side.k) else 0.0,
         }
         for k, name in enumerate(st.LEDGER_NAMES):
             out[name] = float(self.ledger[k])
         out["kinetic"] = out["kinetic_translation"] + out["kinetic_rotation"]
-        out["elastic"] = out["elastic_contacts"] + out["elastic_bonds"]
+        out["elastic"] = out["elastic_contacts"] + out["elastic_bonds"] + out["elastic_side"]
         out["dissipated"] = sum(out[n] for n in st.LEDGER_NAMES if n != "external_work")
         out["total"] = out["kinetic"] + out["elastic"] + out["gravity_potential"] + out["dissipated"] \
             - out["external_work"]

@@ -23,9 +23,9 @@ BOND_CONTACT, BOND_PARALLEL = 0, 1
 BOND_KINDS = {"contact_bond": BOND_CONTACT, "parallel_bond": BOND_PARALLEL}
 
 # Energy ledger accumulators (dissipated or exchanged energy, J per metre of thickness).
-E_FRICTION, E_VISCOUS, E_LOCAL, E_BOND_BREAK, E_CONTACT_LOSS, E_EXTERNAL = range(6)
+E_FRICTION, E_VISCOUS, E_LOCAL, E_BOND_BREAK, E_CONTACT_LOSS, E_EXTERNAL, E_SIDE_SHEAR = range(7)
 LEDGER_NAMES = ("friction", "viscous_damping", "local_damping", "bond_breakage",
-                "contact_release", "external_work")
+                "contact_release", "external_work", "side_shear")
 
 
 class Disks(NamedTuple):
@@ -116,6 +116,19 @@ class Bonds(NamedTuple):
     d0: np.ndarray       # distance at creation (parallel) [m]
     mscale: np.ndarray   # bending stiffness factor (1 = cement beam, 0 = flexible sheet) [-]
     broken: np.ndarray   # uint8
+
+
+class SideShear(NamedTuple):
+    """Out-of-plane side drag per disk (slice model C; kernels/side_shear.py). Empty = none."""
+
+    ax: np.ndarray       # anchor (the disk's position less its elastic side displacement) [m]
+    ay: np.ndarray
+    k: np.ndarray        # side stiffness [N/m per m of slice], 0 = no drag
+    fmax: np.ndarray     # side force cap [N/m]
+
+
+def empty_side(n: int = 0) -> SideShear:
+    return SideShear(np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
 
 
 class Rolling(NamedTuple):

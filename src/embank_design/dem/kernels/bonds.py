@@ -3,7 +3,10 @@
 Notes
 -----
 Contact bond (PFC): while intact the pair behaves as a linear spring pair that also carries
-tension and never slips: Fn = kn·(d − (ri + rj)) (tension positive), Fs ← Fs − ks·v_t·dt.
+tension and never slips: Fn = kn·(d − d0) (tension positive), Fs ← Fs − ks·v_t·dt, with d0 the
+bond's reference distance: ri + rj for a bond formed at a touching contact (its force continues
+the contact's), the distance at formation for a bond formed across a small gap (it starts
+force-free instead of in tension).
 It breaks when Fn ≥ normal strength or |Fs| ≥ shear strength + mu·(compressive Fn) [N/m]:
 a Mohr–Coulomb bond, cohesion plus friction, so that the fill's own weight does not shear
 its cohesion off (PFC's plain contact bond omits the friction term: a departure). After
@@ -59,7 +62,7 @@ def bond_forces(d, bonds, mats, dt, ledger):
         if bonds.kind[b] == BOND_CONTACT:
             kn = bonds.kn[b]
             ks = bonds.ks[b]
-            fn = kn * (dist - d.r[i] - d.r[j])
+            fn = kn * (dist - bonds.d0[b])
             fs = bonds.fs[b] - ks * vt * dt
             mom = 0.0
             area = 1.0

@@ -7,30 +7,33 @@ from embank_design.dem.kernels.contacts import disk_contacts, wall_contacts
 from embank_design.dem.kernels.integrate import drift_reset, kick, zero_forces_add_gravity
 from embank_design.dem.kernels.neighbours import build, needs_rebuild
 from embank_design.dem.kernels.rolling import rolling_resistance
+from embank_design.dem.kernels.side_shear import side_shear_forces
 
 # layout of the `params` array handed to run_chunk
 P_DT, P_G, P_ALPHA, P_SKIN = 0, 1, 2, 3
 
 
 @numba.njit(cache=True)
-def _interactions(d, walls, mats, bonds, nb, roll, dt, ledger):
-    """Add contact, wall and bond forces. Returns bonds broken."""
+def _interactions(d, walls, mats, bonds, nb, roll, side, dt, ledger):
+    """Add contact, wall, side-shear and bond forces. Returns bonds broken."""
     disk_contacts(d, nb, mats, bonds, dt, ledger)
     if roll.mr.shape[0] > 0:
         rolling_resistance(d, nb, mats, bonds, roll, dt, ledger)
     wall_contacts(d, walls, nb, mats, dt, ledger)
+    if side.k.shape[0] > 0:
+        side_shear_forces(d, side, ledger)
     return bond_forces(d, bonds, mats, dt, ledger)
 
 
 @numba.njit(cache=True)
-def compute_forces(d, cl, walls, mats, bonds, nb, roll, params, ledger):
+def compute_forces(d, cl, walls, mats, bonds, nb, roll, side, params, ledger):
     """Forces at the current positions and (half-step) velocities. Returns bonds broken."""
     zero_forces_add_gravity(d, cl, params[P_G])
-    return _interactions(d, walls, mats, bonds, nb, roll, params[P_DT], ledger)
+    return _interactions(d, walls, mats, bonds, nb, roll, side, params[P_DT], ledger)
 
 
 @numba.njit(cache=True)
-def run_chunk(d, cl, walls, mats, bonds, nb, roll, params, ledger, nsteps):
+def run_chunk(d, cl, walls, mats, bonds, nb, roll, side, params, ledger, nsteps):
     """Advance `nsteps` steps. Returns (steps done, bonds broken); fewer steps than asked means
     the neighbour list overflowed its slots and must be grown before going on."""
     dt = params[P_DT]
@@ -46,6 +49,6 @@ def run_chunk(d, cl, walls, mats, bonds, nb, roll, params, ledger, nsteps):
                 return s, nbroken
         # drift, reset forces to loads + gravity, and the rebuild test for the next step
         far = drift_reset(d, cl, dt, g, 0.9 * skin)
-        nbroken += _interactions(d, walls, mats, bonds, nb, roll, dt, ledger)
+        nbroken += _interactions(d, walls, mats, bonds, nb, roll, side, dt, ledger)
         kick(d, cl, dt, alpha, ledger)
     return nsteps, nbroken

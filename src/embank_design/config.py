@@ -207,7 +207,7 @@ class CaseSpec:
     seed: int = 0
     effects: tuple[tuple[str, float], ...] = ()
     impact_number: int = 1
-    max_time_s: float = 1.5
+    max_time_s: float = 3.0
     slice_model: str = "B"
     slice_parameter: float | None = None
 
@@ -252,7 +252,7 @@ def case_from_dict(d: dict) -> CaseSpec:
         seed=d.get("seed", 0),
         effects=tuple(tuple(e) for e in d.get("effects", ())),
         impact_number=d.get("impact_number", 1),
-        max_time_s=d.get("max_time_s", 1.5),
+        max_time_s=d.get("max_time_s", 3.0),
         slice_model=d.get("slice_model", "B"),
         slice_parameter=d.get("slice_parameter"),
     )

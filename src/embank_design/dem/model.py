@@ -306,7 +306,8 @@ class Model:
     def _index_contact_bonds(self) -> None:
         self.nb.disk_bonds[:] = -1
         fill = np.zeros(len(self.disks.x), np.int64)
-        for b in np.nonzero(self.bonds.kind == st.BOND_CONTACT)[0]:
+        # broken contact bonds are ordinary contacts: only intact ones are looked up
+        for b in np.nonzero((self.bonds.kind == st.BOND_CONTACT) & (self.bonds.broken == 0))[0]:
             for e in (self.bonds.i[b], self.bonds.j[b]):
                 if fill[e] >= _KB:
                     raise ValueError(f"disk {e} has more than {_KB} contact bonds")

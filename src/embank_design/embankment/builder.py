@@ -11,9 +11,11 @@ that tie a panel's foot is held by friction alone and the 67° faces spread unde
 Unreinforced: the facing panels are tied to each other, nothing else. At the end the facing is released and the
 whole embankment re-equilibrated under gravity.
 
-Construction is quasi-static, so it uses a fixed construction stiffness; `prepare_for_impact`
-(impact/setup.py) brings the fill to the case's stiffness and adds the fill's cohesion bonds
-before an impact (DESIGN §5).
+Construction runs at the fill's element-calibrated contact stiffness (soft enough for a long
+time step), so no stiffness change is needed before an impact. The fill's cohesion bonds are
+formed after the formwork is released and the section has re-settled, at the final stiffness,
+each with its reference distance (dem/model.py add_contact_bond: none starts in tension); the
+section is then left for DRIFT_TEST_S with no local damping and its drift reported (DESIGN §5).
 """
 
 from __future__ import annotations
@@ -32,8 +34,9 @@ from embank_design.embankment.chains import add_chain, chain_bond_parameters, po
 from embank_design.embankment.materials import MaterialSet
 from embank_design.embankment.resolution import preset
 
-BUILDER_VERSION = "8"
-K_BUILD_N_M = 5.0e7        # construction stiffness of the fill [N/m]
+BUILDER_VERSION = "9"
+K_BUILD_N_M = 5.0e7        # construction stiffness when the set has none (kept for old keys) [N/m]
+DRIFT_TEST_S = 1.0         # at-rest test of the finished section [s]
 CHAIN_MASS_SCALE = 4.0     # construction only: heavier chain disks allow a longer time step
 OVERFILL = 1.6             # height of the temporary formwork walls, in layer thicknesses
 LIFT = 1.0                 # height of one deposited lift, in layer thicknesses
@@ -175,6 +178,9 @@ def add_cohesion_bonds(model: Model, mats: MaterialSet, gap_m: float = 1e-4) -> 
             bondable = (st.GROUP_SOIL, st.GROUP_FACING, st.GROUP_OTHER, st.GROUP_GEOGRID)
             if not ((gi == st.GROUP_SOIL and gj in bondable) or (gj == st.GROUP_SOIL and gi in bondable)):
                 continue
+            b = nb.bond[i, k]
+            if b >= 0 and model.bonds.broken[b] == 0:
+                continue    # already bonded
             if np.hypot(d.x[j] - d.x[i], d.y[j] - d.y[i]) < d.r[i] + d.r[j] + gap_m:
                 ii.append(i)
                 jj.append(j)
@@ -192,6 +198,22 @@ def add_cohesion_bonds(model: Model, mats: MaterialSet, gap_m: float = 1e-4) -> 
     return np.arange(first, first + len(ii))
 
 
+def at_rest_drift(model: Model, time_s: float) -> dict:
+    """Leave the model for `time_s` with no local damping (contact damping only) and report how
+    far its material moved: median and 99th percentile displacement [m], bonds broken."""
+    d = model.disks
+    moving = (d.inv_m > 0) & (d.clump < 0)
+    x0, y0 = d.x[moving].copy(), d.y[moving].copy()
+    broken0 = int(np.sum(model.bonds.broken))
+    model.set_phase(local_damping=0.0, dt_safety=0.25)
+    model.run(time_s=time_s, chunk=2000)
+    d = model.disks
+    u = np.hypot(d.x[moving] - x0, d.y[moving] - y0)
+    return {"drift_time_s": time_s, "drift_median_m": float(np.median(u)) if len(u) else 0.0,
+            "drift_p99_m": float(np.percentile(u, 99)) if len(u) else 0.0,
+            "drift_bonds_broken": int(np.sum(model.bonds.broken)) - broken0}
+
+
 def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progress=None) -> Built:
     """Construct the embankment of `spec` with packing seed `seed` (deterministic)."""
     t0 = time.perf_counter()
@@ -199,7 +221,7 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
     res = preset(spec.resolution)
     rng = np.random.default_rng(seed)
     model = Model(gravity_m_s2=9.81, skin_m=0.5 * res.soil_r_min_m)
-    material_table(model, mats, K_BUILD_N_M, beta_n=0.2)
+    material_table(model, mats, mats.soil_kn_N_m, beta_n=0.2)
     rc = res.chain_r_m
     grid_bond = chain_bond_parameters(rc, mats.geogrid_strength_N_m, mats.geogrid_rupture_strain)
     face_bond = chain_bond_parameters(rc, mats.facing_strength_N_m, mats.facing_rupture_strain)
@@ -306,25 +328,37 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
             model.set_wall_active(w, False)
         if progress is not None:
             progress(k + 1, g.n_layers)
-    # the compacted fill's cohesion (fines), then release the formwork: the facing now stands on
-    # the fill and its anchors
+    # release the formwork: the facing now stands on the fill, its anchors and the cohesion of
+    # the compacted fill (fines), bonded before the release so that the faces hold
     sb = add_cohesion_bonds(model, mats)
     tag_bonds(sb, ROLE_SOIL, -1)
     if chain_idx:
         _scale_mass(model, np.concatenate(chain_idx), 1.0 / CHAIN_MASS_SCALE)
     release = np.concatenate(facing_idx)
     model.release(release)
-    ratio = settle(model, FINAL_SETTLE_FACTOR * res.settle_time_s, ratio=1e-3, v_rest_m_s=2e-3)
+    settle(model, FINAL_SETTLE_FACTOR * res.settle_time_s, ratio=1e-3, v_rest_m_s=2e-3)
+    broken_in_release = int(np.sum(model.bonds.broken[sb] == 1))
+    # bonds at the final state: every touching fill pair without an intact bond gets one now,
+    # at its present distance (no bond starts in tension), then a short re-settle
+    sb2 = add_cohesion_bonds(model, mats)
+    tag_bonds(sb2, ROLE_SOIL, -1)
+    ratio = settle(model, 0.5 * res.settle_time_s, ratio=1e-3, v_rest_m_s=2e-3)
+    drift = at_rest_drift(model, DRIFT_TEST_S)
     built = Built(model, spec, seed, np.concatenate(layer_of), np.concatenate(side_of),
                   np.concatenate(roles) if roles else np.zeros(0, int),
                   np.concatenate(bond_layers) if bond_layers else np.zeros(0, int))
+    n_fill = porosity(model, spec)
     built.info = {
-        "porosity": porosity(model, spec),
+        "porosity": n_fill,
+        "unit_weight_kN_m3": mats.soil_density_kg_m3 * (1.0 - n_fill) * 9.81 / 1e3,
         "unbalanced_force_ratio": ratio,
         "n_disks": model.n_disks,
         "n_soil": int(np.sum(model.disks.group == st.GROUP_SOIL)),
         "build_wall_time_s": time.perf_counter() - t0,
         "builder_version": BUILDER_VERSION,
-        "construction_kn_N_m": K_BUILD_N_M,
+        "construction_kn_N_m": mats.soil_kn_N_m,
+        "bonds_broken_in_release": broken_in_release,
+        "bonds_reformed": int(len(sb2)),
+        **drift,
     }
     return built

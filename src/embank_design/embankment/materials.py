@@ -47,6 +47,13 @@ class MaterialSet:
     block_kn_N_m : block contact stiffness (concrete, 10× the fill so the fill governs) [N/m]
     block_mu : block–fill friction [-]
     wall_kn_N_m : base (foundation) stiffness [N/m]
+    soil_unit_weight_N_m3 : bulk unit weight of the compacted fill measured in the element tests,
+        the overburden of the side shear (slice model C) [N/m³]
+    fill_phi_deg, fill_cohesion_Pa, fill_shear_modulus_Pa : macroscopic friction angle [deg],
+        cohesion [Pa] and shear modulus at 50 kPa [Pa] of the fill, measured by the element tests
+        (calibration/element.py), used by the side shear of slice model C (DESIGN §2)
+    slice_kappa : calibrated activated length of slice model B, in block sizes [-] (None: prior)
+    slice_psi : calibrated side-shear strength factor of slice model C [-] (None: prior)
     source : where the set comes from
     """
 
@@ -73,6 +80,12 @@ class MaterialSet:
     block_kn_N_m: float = 5.0e8
     block_mu: float = 0.5
     wall_kn_N_m: float = 5.0e8
+    soil_unit_weight_N_m3: float = 19.5e3
+    fill_phi_deg: float = 35.0
+    fill_cohesion_Pa: float = 10.0e3
+    fill_shear_modulus_Pa: float = 20.0e6
+    slice_kappa: float | None = None
+    slice_psi: float | None = None
     source: str = ("Oggeri, Vinai, Ronco (2021) GEAM 163-164, Table 1 and §2.2, §3.2; soil stiffness "
                    "uncalibrated (DESIGN §4)")
 
@@ -86,22 +99,67 @@ class MaterialSet:
 SEED_TABLE1 = MaterialSet()
 
 
-def calibration_file() -> Path | None:
-    """The calibrated set shipped with the package (written by `embank-design calibrate`)."""
-    p = resources.files("embank_design") / "basis" / "calibration.json"
+def _basis_file(name: str) -> Path | None:
+    p = resources.files("embank_design") / "basis" / name
     return Path(str(p)) if p.is_file() else None
 
 
+def calibration_file() -> Path | None:
+    """The structure calibration shipped with the package (written by `embank-design calibrate`)."""
+    return _basis_file("calibration.json")
+
+
+def fill_file() -> Path | None:
+    """The element-test fill calibration shipped with the package (`embank-design calibrate fill`)."""
+    return _basis_file("fill.json")
+
+
+# macro values of fill.json that the set carries
+_MACRO_FIELDS = {"phi_deg": ("fill_phi_deg", 1.0), "c_kPa": ("fill_cohesion_Pa", 1e3),
+                 "G_MPa": ("fill_shear_modulus_Pa", 1e6), "unit_weight_kN_m3": ("soil_unit_weight_N_m3", 1e3)}
+
+
+def _fill_changes(data: dict) -> dict:
+    known = set(MaterialSet.__dataclass_fields__)
+    out = {k: v for k, v in data.get("materials", {}).items() if k in known}
+    for key, (field_name, scale) in _MACRO_FIELDS.items():
+        v = data.get("macro", {}).get(key)
+        if isinstance(v, (int, float)):
+            out[field_name] = float(v) * scale
+    return out
+
+
+def default_set() -> tuple[MaterialSet, dict]:
+    """The default set and its status: seed Table 1, with the element-calibrated fill if
+    fill.json ships, with the calibrated slice parameters if calibration.json ships (only the
+    slice models whose calibration reached its target)."""
+    mats = SEED_TABLE1
+    status = {"fill": "not calibrated (seed Table 1 values)", "structure": "not calibrated (slice priors)",
+              "default_slice_model": "B"}
+    f = fill_file()
+    if f is not None:
+        data = json.loads(f.read_text())
+        mats = mats.with_(**_fill_changes(data))
+        status["fill"] = data.get("status", "element-calibrated")
+        mats = mats.with_(name="element-calibrated", source=f"fill from element tests ({data.get('date', '?')}); "
+                          + SEED_TABLE1.source)
+    c = calibration_file()
+    if c is not None:
+        data = json.loads(c.read_text())
+        changes = {}
+        for name, fit in data.get("slice_models", {}).items():
+            if fit.get("reached") and name in ("B", "C"):
+                changes["slice_kappa" if name == "B" else "slice_psi"] = float(fit["parameter"])
+        mats = mats.with_(**changes, name="calibrated")
+        status["structure"] = data.get("status", "?")
+        status["default_slice_model"] = data.get("default_slice_model", "B")
+    return mats, status
+
+
 def load(name: str | None = None) -> MaterialSet:
-    """The named set: None or 'default' → the calibrated set if one ships, else seed Table 1."""
+    """The named set: None, 'default' or 'calibrated' → `default_set()`; 'seed-table1'."""
     if name in (None, "default", "calibrated"):
-        f = calibration_file()
-        if f is not None:
-            data = json.loads(f.read_text())
-            return MaterialSet(**data["materials"])
-        if name == "calibrated":
-            raise FileNotFoundError("no calibrated material set ships; run `embank-design calibrate`")
-        return SEED_TABLE1
+        return default_set()[0]
     if name == SEED_TABLE1.name:
         return SEED_TABLE1
     raise KeyError(f"materials={name!r} is not a known set; valid: default, calibrated, {SEED_TABLE1.name}")

@@ -7,12 +7,15 @@ uphill_penetration_m : the uphill surface is profiled in strips along the origin
     one fill-disk diameter); in each strip its depth is that of the outermost material point,
     measured orthogonally to the original face. The footprint is the largest increase of that
     depth, after minus before, over the strips within one block size of the impact point.
-uphill_penetration_peak_m : deepest point of the block below the original face during the impact.
+uphill_penetration_peak_m : deepest point of the block below the original face during the
+    penetration phase (until its speed into the face is down to 5 %; not a flight over the crest).
 downhill_displacement_m : largest outward displacement, orthogonal to the original downhill face,
     of the downhill facing, averaged over three consecutive facing disks (one disk ≈ 0.04 m can
     be knocked loose without the face moving); `..._height_m` is where it occurs.
 crest_settlement_m : 90th percentile of the settlement of the disks that formed the crest.
-block_stopped : the block never passed the downhill face nor went over the crest's centre line.
+block_stopped : the block never passed the downhill face nor went over the crest's centre line,
+    and the run settled (kinetic energy < 0.5 % of the input with the block in contact): a run
+    that reaches its maximum time with the block airborne or moving is not "stopped".
 collapsed : the limit state, reached when any of
     - the block was not stopped;
     - the residual section at the impact height, sp − penetration − downhill displacement, is
@@ -91,25 +94,35 @@ def crest_settlement(y0: np.ndarray, y1: np.ndarray) -> float:
     return float(max(np.percentile(y0 - y1, 90), 0.0))
 
 
-def impact_force(t: np.ndarray, vx: np.ndarray, vy: np.ndarray, mass_kg: float, g: float) -> tuple[float, float]:
-    """(peak contact force on the block [N/m], impact duration [s]) from its velocity history:
-    F = M·(dv/dt − g); the duration is the contiguous span around the peak where F > 5 % of it."""
+FORCE_WINDOW_S = 0.005   # moving-average window of the block's contact force [s]
+
+
+def impact_force(t: np.ndarray, vx: np.ndarray, vy: np.ndarray, v_in: np.ndarray, mass_kg: float,
+                 g: float) -> tuple[float, float, float]:
+    """(peak contact force on the block [N/m], impact duration [s], end of the penetration phase
+    [s]) from its velocity history (DESIGN §6).
+
+    F = M·|dv/dt − g|, smoothed by a FORCE_WINDOW_S moving average; first contact is the first
+    record where the smoothed force exceeds 1 % of its peak; the duration runs from first
+    contact until the block's speed into the face `v_in` has fallen to 5 % of its value at
+    first contact (not the first force spike). If it never does, the duration runs to the end."""
     if len(t) < 3:
-        return 0.0, 0.0
+        return 0.0, 0.0, float(t[-1]) if len(t) else 0.0
     dt = np.diff(t)
     ax = np.diff(vx) / dt
     ay = np.diff(vy) / dt + g
     f = mass_kg * np.hypot(ax, ay)
-    k = int(np.argmax(f))
-    peak = float(f[k])
-    above = f > 0.05 * peak
-    lo = k
-    while lo > 0 and above[lo - 1]:
-        lo -= 1
-    hi = k
-    while hi < len(f) - 1 and above[hi + 1]:
-        hi += 1
-    return peak, float(t[hi + 1] - t[lo])
+    n_win = max(1, int(round(FORCE_WINDOW_S / float(np.median(dt)))))
+    fs = np.convolve(f, np.ones(n_win) / n_win, mode="same") if len(f) >= n_win else f
+    peak = float(fs.max())
+    tm = 0.5 * (t[1:] + t[:-1])
+    first = int(np.argmax(fs > 0.01 * peak)) if peak > 0 else 0
+    t0 = float(tm[first])
+    k0 = int(np.searchsorted(t, t0))
+    v0 = float(v_in[min(k0, len(v_in) - 1)])
+    later = np.nonzero((t > t0) & (v_in <= 0.05 * v0))[0] if v0 > 0 else np.zeros(0, int)
+    t_end = float(t[later[0]]) if len(later) else float(t[-1])
+    return peak, t_end - t0, t_end
 
 
 def is_collapsed(stopped: bool, sp: float, penetration: float, downhill: float, ruptured_layers: int) -> bool:

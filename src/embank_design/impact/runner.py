@@ -20,9 +20,11 @@ from embank_design.embankment.cache import get_built
 from embank_design.embankment.materials import load as load_materials
 from embank_design.embankment.resolution import preset
 from embank_design.impact import metrics
+from embank_design.impact.provenance import model_hash
 from embank_design.impact.setup import place_block, prepare
+from embank_design.impact.slice import side_shear_arrays, slice_block
 
-REST_FRACTION = 2e-3   # at rest when kinetic energy < this fraction of the input
+REST_FRACTION = 5e-3   # settled when kinetic energy < this fraction of the input (DESIGN §6)
 MIN_TIME_S = 0.25      # never stop before this much impact time [s]
 RECORD_EVERY = 40      # steps between history records
 
@@ -43,12 +45,12 @@ def _material_state(model, index) -> dict:
     return {"xy": np.c_[d.x[index], d.y[index]].copy(), "r": d.r[index].copy()}
 
 
-def _earlier_impact(built: Built, case: CaseSpec, member_r: float) -> None:
+def _earlier_impact(built: Built, case: CaseSpec, sblock, member_r: float) -> None:
     """Throw the same block at the same spot, let it come to rest, take it away, re-settle."""
     model = built.model
-    clump = place_block(built, case, member_r)
+    clump = place_block(built, case, sblock, member_r)
     model.set_phase(local_damping=0.0, dt_safety=0.2)
-    e_in = case.block.energy_J
+    e_in = sblock.energy_J
     t_end = model.time_s + case.max_time_s
     t_min = model.time_s + MIN_TIME_S
     model.run(time_s=case.max_time_s, chunk=400,
@@ -66,6 +68,7 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
         from embank_design.gap.effects import apply_to_case  # noqa: PLC0415 (optional path)
         case, mats = apply_to_case(case, mats)
     res = preset(case.embankment.resolution)
+    sblock = slice_block(case, mats)
     built = get_built(case.embankment, case.seed, mats,
                       progress=(lambda k, n: progress(0.3 * k / n, f"building layer {k}/{n}")) if progress else None)
     prepare(built, mats)
@@ -89,12 +92,18 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
     for n in range(case.impact_number - 1):  # earlier impacts on the same spot (cumulative damage)
         if progress is not None:
             progress(0.3, f"earlier impact {n + 1}/{case.impact_number - 1}")
-        _earlier_impact(built, case, member_r)
-    clump = place_block(built, case, member_r)
+        _earlier_impact(built, case, sblock, member_r)
+    clump = place_block(built, case, sblock, member_r)
     members = np.nonzero(model.disks.clump == clump)[0]
+    if case.slice_model == "C":
+        surface = _fill_surface(model)
+        model.set_side_shear(*side_shear_arrays(model, case, mats, sblock.width_m, sblock.slice_parameter, surface))
     model.set_phase(local_damping=0.0, dt_safety=0.2)
     model.reset_ledger()
-    e_in = case.block.energy_J + 0.5 * model.clumps.I[clump] * case.block.spin_rad_s**2
+    steps0 = model.n_steps
+    e_in = sblock.energy_J + 0.5 * model.clumps.I[clump] * sblock.spin_rad_s**2
+    a_up = math.radians(case.embankment.geometry.uphill_face_deg)
+    n_in = np.array([math.sin(a_up), -math.cos(a_up)])
 
     g = case.embankment.geometry
     hist = {k: [] for k in ("t", "bx", "by", "bvx", "bvy", "depth", "face_disp", "kinetic",
@@ -102,6 +111,7 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
     a_dn = math.radians(g.downhill_face_deg)
     n_out = np.array([math.sin(a_dn), math.cos(a_dn)])
     escaped = [False]
+    settled = [False]
     t_start = model.time_s
 
     def record(m) -> None:
@@ -133,7 +143,9 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
                          ("damping", e["viscous_damping"] + e["local_damping"]),
                          ("bond_breakage", e["bond_breakage"]), ("elastic", e["elastic"])):
                 hist[k].append((hist["t"][-1], v / e_in))
-            return e["kinetic"] < REST_FRACTION * e_in
+            if e["kinetic"] < REST_FRACTION * e_in and _block_in_contact(m, members, member_r):
+                settled[0] = True
+                return True
         return False
 
     record(model)
@@ -152,14 +164,15 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
     n_face = int(np.sum(newly & np.isin(role, (ROLE_FACING, ROLE_ANCHOR))))
     layers = np.unique(built.bond_layer[newly & (role == ROLE_GEOGRID)])
     t = np.asarray(hist["t"])
-    f_peak, duration = metrics.impact_force(t, np.asarray(hist["bvx"]), np.asarray(hist["bvy"]),
-                                            case.block.mass_kg, model.g)
+    v_in = np.asarray(hist["bvx"]) * n_in[0] + np.asarray(hist["bvy"]) * n_in[1]
+    f_peak, duration, t_end_pen = metrics.impact_force(t, np.asarray(hist["bvx"]), np.asarray(hist["bvy"]), v_in,
+                                                       sblock.mass_per_m_kg, model.g)
     sp = g.thickness_at(case.impact_height_m)
-    stopped = not escaped[0]
+    stopped = (not escaped[0]) and settled[0]
     elastic0 = model._ref["elastic"]
     out = {
         "uphill_penetration_m": pen,
-        "uphill_penetration_peak_m": _peak_depth(hist, case.block.velocity_m_s),
+        "uphill_penetration_peak_m": _peak_depth(hist, t_end_pen),
         "downhill_displacement_m": down,
         "downhill_displacement_height_m": down_h,
         "crest_settlement_m": settle,
@@ -168,8 +181,10 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
         "broken_bonds_soil": int(np.sum(newly & (role == ROLE_SOIL))),
         "ruptured_layers": int(len(layers)),
         "block_stopped": bool(stopped),
+        "settled": bool(settled[0]),
         "collapsed": bool(metrics.is_collapsed(stopped, sp, pen, down, len(layers))),
         "max_impact_force_N_per_m": f_peak,
+        "impact_force_kN": f_peak * sblock.width_m / 1e3,
         "impact_duration_s": duration,
         "energy_friction": (e["friction"] + e["contact_release"]) / e_in,
         "energy_damping": (e["viscous_damping"] + e["local_damping"]) / e_in,
@@ -177,11 +192,23 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
         "energy_elastic": (e["elastic"] - elastic0) / e_in,
         "energy_kinetic": e["kinetic"] / e_in,
         "energy_gravity": (e["gravity_potential"] - model._ref["gravity_potential"]) / e_in,
+        "energy_side_shear": e["side_shear"] / e_in,
         "energy_balance_error": abs(e["total"] - model._ref["total"]) / e_in,
         "impact_time_s": float(t[-1]) if len(t) else 0.0,
         "porosity": built.info.get("porosity"),
+        "unit_weight_kN_m3": built.info.get("unit_weight_kN_m3"),
+        "drift_median_m": built.info.get("drift_median_m"),
+        "drift_p99_m": built.info.get("drift_p99_m"),
+        "prep_broken_bonds": built.info.get("prep_broken_bonds"),
+        "slice_model": case.slice_model,
+        "slice_parameter": sblock.slice_parameter,
+        "slice_width_m": sblock.width_m,
+        "slice_block_size_m": sblock.size_m,
+        "slice_block_mass_kg_m": sblock.mass_per_m_kg,
+        "materials": mats.name,
+        "model_hash": model_hash(case, mats),
         "n_disks": model.n_disks,
-        "n_steps": model.n_steps,
+        "n_steps": model.n_steps - steps0,
         "wall_time_s": time.perf_counter() - t0,
         "solver_version": SOLVER_VERSION,
         "spec_hash": spec_hash(case),
@@ -195,15 +222,44 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
     return ImpactRun(case, built, out, before, after, {k: np.asarray(v) for k, v in hist.items()}, broken_xy)
 
 
-def _peak_depth(hist: dict, v0: float) -> float:
-    """Deepest block point below the original face up to the end of the penetration phase: the
-    first moment the block's forward speed falls under 5 % of the impact speed (later the block
-    may fall along the face or roll, which is not penetration)."""
-    vx = np.asarray(hist["bvx"])
+def _peak_depth(hist: dict, t_end_s: float) -> float:
+    """Deepest block point below the original face up to the end of the penetration phase (the
+    block's speed into the face down to 5 % of its impact value, metrics.impact_force): later the
+    block may ride up, fly over the crest or fall along the face, which is not penetration."""
+    t = np.asarray(hist["t"])
     depth = np.asarray(hist["depth"])
-    ends = np.nonzero(vx <= 0.05 * v0)[0]
-    end = int(ends[0]) + 1 if len(ends) else len(depth)
-    return float(max(depth[:end].max(), 0.0))
+    sel = t <= t_end_s + 1e-12
+    return float(max(depth[sel].max(), 0.0)) if sel.any() else 0.0
+
+
+def _fill_surface(model):
+    """y of the fill surface as a function of x (upper envelope of the material, 0.1 m bins)."""
+    d = model.disks
+    mat = np.isin(d.group, metrics.MATERIAL_GROUPS)
+    x, top = d.x[mat], d.y[mat] + d.r[mat]
+    edges = np.arange(x.min() - 0.1, x.max() + 0.2, 0.1)
+    k = np.digitize(x, edges) - 1
+    ymax = np.full(len(edges) - 1, -np.inf)
+    np.maximum.at(ymax, k, top)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    ok = np.isfinite(ymax)
+    return lambda xq: np.interp(xq, centres[ok], ymax[ok])
+
+
+def _block_in_contact(model, members, member_r: float) -> bool:
+    """Any block member within 1 % of a radius of touching a material disk or the foundation."""
+    from scipy.spatial import cKDTree  # noqa: PLC0415
+
+    d = model.disks
+    others = np.nonzero(~np.isin(np.arange(model.n_disks), members) & (d.clump < 0))[0]
+    tree = cKDTree(np.c_[d.x[others], d.y[others]])
+    reach = member_r + float(d.r[others].max()) * 1.01
+    for i in members:
+        for j in tree.query_ball_point((d.x[i], d.y[i]), reach):
+            o = others[j]
+            if np.hypot(d.x[o] - d.x[i], d.y[o] - d.y[i]) <= 1.01 * (d.r[o] + member_r):
+                return True
+    return False
 
 
 def run_case(case: CaseSpec) -> dict:

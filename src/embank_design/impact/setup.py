@@ -32,7 +32,13 @@ def set_fill_stiffness(built: Built, mats: MaterialSet) -> None:
     b, d = model.bonds, model.disks
     soil = np.nonzero(built.bond_role == ROLE_SOIL)[0]
     t = model.mats
-    b.kn[soil] = t.kn[d.mat[b.i[soil]], d.mat[b.j[soil]]]
+    kn_new = t.kn[d.mat[b.i[soil]], d.mat[b.j[soil]]]
+    # a stiffness change keeps each bond's force: its reference distance moves so that
+    # kn_new·(dist − d0_new) = kn_old·(dist − d0_old) (the shear force is stored, so it stays)
+    dist = np.hypot(d.x[b.j[soil]] - d.x[b.i[soil]], d.y[b.j[soil]] - d.y[b.i[soil]])
+    changed = b.kn[soil] != kn_new
+    b.d0[soil] = np.where(changed, dist - b.kn[soil] * (dist - b.d0[soil]) / kn_new, b.d0[soil])
+    b.kn[soil] = kn_new
     b.ks[soil] = t.ks[d.mat[b.i[soil]], d.mat[b.j[soil]]]
     strength = mats.soil_cohesion_Pa * mats.bond_strength_scale * (d.r[b.i[soil]] + d.r[b.j[soil]])
     b.sn[soil] = strength
@@ -41,22 +47,27 @@ def set_fill_stiffness(built: Built, mats: MaterialSet) -> None:
 
 
 def prepare(built: Built, mats: MaterialSet) -> None:
-    """Stiffness change, then re-equilibrate under gravity with local damping (DESIGN §5)."""
+    """The case's materials, then re-equilibrate under gravity with local damping (DESIGN §5).
+    Bonds broken by this preparation are counted (`prep_broken_bonds`); with the fill built at
+    the set's stiffness there should be none."""
+    broken0 = int(np.sum(built.model.bonds.broken))
     set_fill_stiffness(built, mats)
     built.model.set_phase(local_damping=0.7, dt_safety=0.25)
     built.info["prep_unbalanced_force_ratio"] = settle(built.model, PREP_SETTLE_S, ratio=1e-3)
+    built.info["prep_broken_bonds"] = int(np.sum(built.model.bonds.broken)) - broken0
 
 
-def place_block(built: Built, case: CaseSpec, member_r_m: float) -> int:
-    """Block centre at the impact height, just clear of the (actual) uphill surface."""
+def place_block(built: Built, case: CaseSpec, block, member_r_m: float) -> int:
+    """The slice block (impact/slice.py) centred at the impact height, just clear of the
+    (actual) uphill surface."""
     g = case.embankment.geometry
     a = math.radians(g.uphill_face_deg)
     n_in = np.array([math.sin(a), -math.cos(a)])
     d = built.model.disks
     h = case.impact_height_m
-    pts = outline_points(case.block, member_r_m) + [0.0, h]
+    pts = outline_points(block, member_r_m) + [0.0, h]
     lead = float(np.max(pts @ n_in + member_r_m))  # deepest block point if its centre were at x = 0
-    band = np.abs(d.y - h) < 0.5 * case.block.size_m + 0.2
+    band = np.abs(d.y - h) < 0.5 * block.size_m + 0.2
     surface = float(np.min(np.c_[d.x, d.y][band] @ n_in - d.r[band])) if band.any() else 0.0
     x = (surface - CLEARANCE_M - lead) / n_in[0]
-    return add_block(built.model, case.block, (x, h), member_r_m)
+    return add_block(built.model, block, (x, h), member_r_m)

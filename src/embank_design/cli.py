@@ -344,7 +344,9 @@ def campaign_run(
             fail(f"scheduler={scheduler!r}: cannot use the Dask cluster ({exc})")
         raise
     typer.echo(f"ran {len(report.ran)}, failed {len(report.failed)}, already done {report.resumed}"
-               + (f", {report.pending_left} left by --limit" if report.pending_left else ""))
+               + (f", {report.pending_left} left by --limit" if report.pending_left else "")
+               + (f"; {report.stale} of the cases run replaced stale rows (another model)"
+                  if report.stale else ""))
     for cid, err in report.failed:
         typer.echo(f"failed: {cid}: {err}", err=True)
     if report.failed:
@@ -357,7 +359,8 @@ def campaign_status_command(
     data_dir: _DATA_DIR = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object")] = False,
 ) -> None:
-    """What a campaign has done: cases done, missing (with their last error), skipped."""
+    """What a campaign has done: cases done, missing (with their last error), stale rows (of
+    another model), skipped."""
     import json
 
     from embank_design.campaign.status import campaign_status, status_dict, status_lines

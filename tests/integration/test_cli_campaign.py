@@ -76,6 +76,31 @@ def test_run_then_status_on_tiny(tmp_path, monkeypatch):
     assert "ran 0, failed 0, already done 4" in res.output
 
 
+def test_status_counts_stale_rows_and_run_replaces_them(tmp_path, monkeypatch):
+    monkeypatch.setenv("EMBANK_DATA_DIR", str(tmp_path))
+    args = ["campaign", "run", str(TINY), "--workers", "0", "--case-function", f"{MODULE}:fast_fake"]
+    assert runner.invoke(app, args).exit_code == 0
+    csv_path = tmp_path / "campaigns" / "tiny.csv"
+    df = pd.read_csv(csv_path, dtype={"model_hash": str})
+    current = df.loc[0, "model_hash"]
+    df.loc[:1, "model_hash"] = "0ld"     # two rows of another model
+    df.loc[2, "model_hash"] = None       # and one from before rows had a model hash
+    df.to_csv(csv_path, index=False)
+
+    res = runner.invoke(app, ["campaign", "status", str(TINY)])
+    assert res.exit_code == 0, res.output
+    assert "1/4 cases done, 3 missing" in res.output
+    assert f"3 stale rows: computed with another model than the current one (model_hash {current})" \
+        in res.output
+    st = json.loads(runner.invoke(app, ["campaign", "status", str(TINY), "--json"]).output)
+    assert st["n_stale"] == 3 and st["model_hashes"] == [current] and not st["complete"]
+
+    res = runner.invoke(app, args)
+    assert "ran 3, failed 0, already done 1; 3 of the cases run replaced stale rows" in res.output
+    df = pd.read_csv(csv_path, dtype={"model_hash": str})
+    assert len(df) == 4 and (df["model_hash"] == current).all()
+
+
 def test_status_lists_missing_and_skipped(tmp_path):
     res = runner.invoke(app, ["campaign", "status", str(TINY), "--data-dir", str(tmp_path)])
     assert res.exit_code == 0, res.output

@@ -128,3 +128,48 @@ def test_one_case_per_embankment_build_is_started_first():
     order = builds_first(list(c.cases))
     keys = [(p.case.embankment.reinforced, p.case.seed) for p in order]
     assert len(set(keys[:4])) == 4 and sorted(keys) == sorted(keys[:4] * 2)
+
+
+def test_rows_carry_the_model_hash_and_other_models_rows_are_stale(tmp_path, campaign,
+                                                                   monkeypatch):
+    from embank_design.impact import provenance
+
+    store = ResultStore(tmp_path / "campaigns" / "t.csv")
+    run_campaign(campaign, store, fake_case, workers=0)
+    for p in campaign.cases:
+        assert store.rows()[p.spec_hash]["model_hash"] == provenance.case_model_hash(p.case)
+    assert not campaign_status(campaign, store).stale
+
+    # a recalibration (or a kernel edit): every row is of another model now
+    monkeypatch.setattr(provenance, "case_model_hash", lambda case: "recalibrated")
+    st = campaign_status(campaign, store)
+    assert sorted(st.stale) == sorted(p.case_id for p in campaign.cases)
+    assert not st.done and len(st.missing) == 5 and st.model_hashes == ("recalibrated",)
+    rep = run_campaign(campaign, store, fake_case, workers=0, limit=2)
+    assert rep.resumed == 0 and rep.stale == 2 and len(rep.ran) == 2
+    assert len(store.rows()) == 5, "a rerun replaces the stale row of its case: one row per case"
+    assert len(campaign_status(campaign, store).stale) == 3
+    rep = run_campaign(campaign, store, fake_case, workers=0)
+    assert rep.resumed == 2 and rep.stale == 3
+    assert {r["model_hash"] for r in store.rows().values()} == {"recalibrated"}
+    assert run_campaign(campaign, store, must_not_run, workers=0).resumed == 5
+
+    # the bisection hook does not reuse a row of another model either
+    monkeypatch.setattr(provenance, "case_model_hash", lambda case: "newer")
+    known = campaign.cases[0].case
+    with pytest.raises(CampaignError, match="run again"):
+        make_case_runner("t", workers=0, data_dir=tmp_path, case_fn=must_not_run)([known])
+    run_cases = make_case_runner("t", workers=0, data_dir=tmp_path, case_fn=fake_case)
+    assert run_cases([known])[0]["model_hash"] == "newer"
+
+
+def test_rows_without_a_model_hash_are_stale(tmp_path, campaign):
+    import pandas as pd
+
+    store = ResultStore(tmp_path / "t.csv")
+    run_campaign(campaign, store, fake_case, workers=0)
+    old = pd.read_csv(store.path).drop(columns="model_hash")  # a CSV from before model hashes
+    old.to_csv(store.path, index=False)
+    st = campaign_status(campaign, store)
+    assert len(st.stale) == 5 and not st.done
+    assert run_campaign(campaign, store, fake_case, workers=0).stale == 5

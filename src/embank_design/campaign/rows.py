@@ -10,7 +10,8 @@ from __future__ import annotations
 from embank_design import config, units
 from embank_design.impact.schema import CAMPAIGN_COLUMNS, OUTPUT_KEYS
 
-STR_COLUMNS = frozenset({"case_id", "spec_hash", "shape", "resolution", "effects", "solver_version"})
+STR_COLUMNS = frozenset({"case_id", "spec_hash", "model_hash", "shape", "resolution", "effects",
+                         "solver_version"})
 BOOL_COLUMNS = frozenset({"reinforced", "block_stopped", "collapsed"})
 INT_COLUMNS = frozenset({
     "n_layers", "seed", "impact_number", "broken_bonds_geogrid", "broken_bonds_facing",
@@ -75,12 +76,21 @@ def case_id(case: config.CaseSpec, geometry_name: str | None = None) -> str:
                         emb.resolution, case.effects, case.impact_number)
 
 
-def input_columns(case: config.CaseSpec, cid: str) -> dict:
-    """The input columns of a row (engineering units where the column name says so)."""
+def current_model_hash(case: config.CaseSpec) -> str:
+    """`impact.provenance.case_model_hash` (imported here: it pulls in the solver's modules)."""
+    from embank_design.impact.provenance import case_model_hash
+
+    return case_model_hash(case)
+
+
+def input_columns(case: config.CaseSpec, cid: str, model_hash: str | None = None) -> dict:
+    """The input columns of a row (engineering units where the column name says so); the model
+    hash is computed from the case unless given."""
     g, emb, blk = case.embankment.geometry, case.embankment, case.block
     return {
         "case_id": cid,
         "spec_hash": config.spec_hash(case),
+        "model_hash": model_hash or current_model_hash(case),
         "energy_kJ": round(units.J_to_kJ(blk.energy_J), 6),
         "mass_kg": float(blk.mass_kg),
         "velocity_m_s": float(blk.velocity_m_s),
@@ -115,16 +125,18 @@ def _typed(column: str, value):
     return float(value)
 
 
-def case_row(case: config.CaseSpec, result: dict, cid: str | None = None) -> dict:
+def case_row(case: config.CaseSpec, result: dict, cid: str | None = None,
+             model_hash: str | None = None) -> dict:
     """Campaign row of `case` and its `result` (keys = impact.schema.OUTPUT_KEYS).
 
-    The row's `spec_hash` is always `config.spec_hash(case)`, the campaign's key for resuming,
-    whatever the case function reported. Raises RowError if an output key is missing.
+    The row's `spec_hash` is always `config.spec_hash(case)` and its `model_hash` the campaign's
+    (`model_hash`, else computed from the case), whatever the case function reported: together
+    the key for resuming. Raises RowError if an output key is missing.
     """
     missing = [k for k in OUTPUT_KEYS if k not in result]
     if missing:
         raise RowError(f"case result lacks output keys: {', '.join(missing)}")
-    row = input_columns(case, cid or case_id(case))
+    row = input_columns(case, cid or case_id(case), model_hash)
     for k in OUTPUT_KEYS:
         if k not in row:
             row[k] = result[k]

@@ -1,7 +1,8 @@
 """Run a campaign into its results CSV, resuming; and the `run_cases` hook for bisection.
 
-`run_campaign` runs the cases of a Campaign that are not yet in the store (by spec hash), writes
-each row as its case finishes, and reports what ran, failed and was resumed. `make_case_runner`
+`run_campaign` runs the cases of a Campaign that are not yet in the store for the current model
+(spec hash and model hash; rows of another model are stale and rerun), writes each row as its
+case finishes, and reports what ran, failed and was resumed. `make_case_runner`
 returns a `run_cases(list[CaseSpec]) -> list[dict]` callable for `design.critical`, which goes
 through the same executors and appends to the same CSV.
 """
@@ -17,7 +18,8 @@ from embank_design.campaign import paths
 from embank_design.campaign.executors import outcomes
 from embank_design.campaign.grid import Campaign, PlannedCase, load_campaign
 from embank_design.campaign.progress import CampaignProgress
-from embank_design.campaign.rows import RowError, case_id, case_row, geometry_label
+from embank_design.campaign.rows import (RowError, case_id, case_row, current_model_hash,
+                                         geometry_label)
 from embank_design.campaign.store import ResultStore
 
 CaseFunction = Callable[[config.CaseSpec], dict]
@@ -39,22 +41,33 @@ class RunReport:
     ran: list[str] = field(default_factory=list)          # case ids written in this run
     failed: list[tuple[str, str]] = field(default_factory=list)  # (case id, error)
     resumed: int = 0                                       # already in the CSV, not rerun
+    stale: int = 0                                         # in the CSV for another model: rerun
     pending_left: int = 0                                  # not run because of --limit
+
+
+def model_hashes(planned) -> dict[str, str]:
+    """{spec hash: current model hash} of planned cases."""
+    return {p.spec_hash: current_model_hash(p.case) for p in planned}
 
 
 def execute(planned: list[PlannedCase], store: ResultStore, case_fn: CaseFunction | None = None,
             workers: int | None = None, scheduler: str | None = None,
-            progress: CampaignProgress | None = None) -> RunReport:
-    """Run `planned` cases (none skipped here) and add each row to `store` as it finishes."""
+            progress: CampaignProgress | None = None,
+            model_of: dict[str, str] | None = None) -> RunReport:
+    """Run `planned` cases (none skipped here) and add each row to `store` as it finishes.
+
+    model_of : {spec hash: model hash} of the cases (computed when not given)
+    """
     case_fn = case_fn or run_case_default
     by_hash = {p.spec_hash: p for p in planned}
+    model_of = model_of or model_hashes(planned)
     report = RunReport()
     items = [(h, p.case) for h, p in by_hash.items()]
     for key, result, error in outcomes(items, case_fn, workers, scheduler):
         p = by_hash[key]
         if error is None:
             try:
-                store.add([case_row(p.case, result, p.case_id)])
+                store.add([case_row(p.case, result, p.case_id, model_of[key])])
             except RowError as exc:
                 error = str(exc)
         if error is None:
@@ -84,25 +97,29 @@ def builds_first(planned: list[PlannedCase]) -> list[PlannedCase]:
 def run_campaign(campaign: Campaign, store: ResultStore, case_fn: CaseFunction | None = None,
                  workers: int | None = None, scheduler: str | None = None,
                  limit: int | None = None, show_progress: bool = False) -> RunReport:
-    """Run every case of `campaign` missing from `store` (at most `limit` of them).
+    """Run every case of `campaign` missing from `store` or stale there (a row of another model),
+    at most `limit` of them.
 
     workers : local processes (None = CPU count, 0 = in this process); ignored with `scheduler`,
     a Dask scheduler address such as 'tcp://10.0.0.5:8786'.
     """
     if limit is not None and limit < 0:
         raise ValueError(f"limit={limit} is outside the valid range [0, inf)")
-    done = store.done_hashes()
+    model_of = model_hashes(campaign.cases)
+    done = store.done_hashes(model_of)
+    present = store.done_hashes()
     pending = [p for p in campaign.cases if p.spec_hash not in done]
     resumed = len(campaign.cases) - len(pending)
     left = 0
     if limit is not None:
         left = max(0, len(pending) - limit)
         pending = pending[:limit]
+    stale = sum(p.spec_hash in present for p in pending)
     pending = builds_first(pending)
     with CampaignProgress(campaign.name, resumed + len(pending), resumed,
                           enabled=show_progress) as bar:
-        report = execute(pending, store, case_fn, workers, scheduler, bar)
-    report.resumed, report.pending_left = resumed, left
+        report = execute(pending, store, case_fn, workers, scheduler, bar, model_of)
+    report.resumed, report.pending_left, report.stale = resumed, left, stale
     return report
 
 
@@ -112,7 +129,7 @@ def make_case_runner(name: str, workers: int | None = None, scheduler: str | Non
     """A `run_cases(list[CaseSpec]) -> list[dict]` appending to campaign `name`'s CSV.
 
     Returns one row (CAMPAIGN_COLUMNS, typed) per input case, in input order. Cases already in
-    the CSV (same spec hash) are not rerun. Raises CampaignError if any case fails.
+    the CSV (same spec hash and model hash) are not rerun. Raises CampaignError if any case fails.
     """
     try:
         _, spec, csv_path = paths.resolve(name, data_dir)
@@ -127,9 +144,10 @@ def make_case_runner(name: str, workers: int | None = None, scheduler: str | Non
         for c in cases:
             p = PlannedCase(case_id(c, geometry_name(c.embankment.geometry)), c, "refine")
             planned.setdefault(p.spec_hash, p)
-        done = store.done_hashes()
+        model_of = model_hashes(planned.values())
+        done = store.done_hashes(model_of)
         todo = [p for h, p in planned.items() if h not in done]
-        report = execute(todo, store, case_fn, workers, scheduler)
+        report = execute(todo, store, case_fn, workers, scheduler, model_of=model_of)
         if report.failed:
             raise CampaignError("; ".join(f"{cid}: {err}" for cid, err in report.failed))
         rows = store.rows()

@@ -1,4 +1,9 @@
-"""The results store of one campaign: `<name>.csv`, one row per case, keyed by spec hash.
+"""The results store of one campaign: `<name>.csv`, one row per case, keyed by spec hash and
+model hash.
+
+A row counts as done only for the model it was computed with (`done_hashes(model_of)`): after a
+recalibration or a kernel change the old rows are stale, not reused; the rerun's row replaces the
+stale row of the same spec, so the file keeps one row per case (DESIGN §7).
 
 Every write re-reads the file, merges the new rows and replaces the file atomically (temp file in
 the same directory, fsync, `os.replace`), under an advisory lock so that two writers (a campaign
@@ -17,6 +22,7 @@ import json
 import os
 import tempfile
 import time
+from collections.abc import Mapping
 from pathlib import Path
 
 from embank_design.campaign.rows import format_value, parse_value
@@ -55,8 +61,13 @@ class ResultStore:
                 out[row["spec_hash"]] = row
         return out
 
-    def done_hashes(self) -> set[str]:
-        return set(self.rows())
+    def done_hashes(self, model_of: Mapping[str, str] | None = None) -> set[str]:
+        """Spec hashes with a row; with `model_of` ({spec_hash: current model hash}), only those
+        whose row carries that model hash (the others are stale)."""
+        rows = self.rows()
+        if model_of is None:
+            return set(rows)
+        return {h for h, r in rows.items() if h in model_of and r["model_hash"] == model_of[h]}
 
     def errors(self) -> dict[str, dict]:
         """Last recorded failure per spec hash ({spec_hash: {case_id, error, time}})."""
@@ -82,7 +93,7 @@ class ResultStore:
     def add(self, new_rows: list[dict]) -> None:
         """Merge `new_rows` (typed rows, CAMPAIGN_COLUMNS) into the file, atomically.
 
-        A row replaces the row of the same spec hash; a case id already used by another spec
+        A row replaces the row of the same spec hash (of whatever model); a case id already used by another spec
         gets the hash's first 6 characters appended, so ids stay unique in the file.
         """
         if not new_rows:

@@ -7,6 +7,7 @@ Pure Python; `design`, `plots`, `report` and `gap` read result tables through th
 INPUT_COLUMNS = (
     "case_id",                # human-readable id within a campaign
     "spec_hash",              # config.spec_hash(CaseSpec)
+    "model_hash",             # impact.provenance.model_hash of the case (materials, solver...)
     "energy_kJ",              # block kinetic energy at impact [kJ]
     "mass_kg",                # block mass [kg]
     "velocity_m_s",           # block speed [m/s]

@@ -47,13 +47,20 @@ def test_stiffness_and_strength_effects():
     assert m.soil_kn_N_m == pytest.approx(m0.soil_kn_N_m * fx.mean_radius_m("tiny") / fx.R_REAL_FILL_M)
 
 
-def test_no_effect_forces_a_new_construction():
+# Effects on the fill's stiffness or bond strength change fields the construction reads (the
+# fill is built at its own stiffness, its cohesion bonds before the release): since impact.runner
+# builds with the effect's material set, they need their own construction.
+REBUILDS = {"strain_rate", "particle_scale", "soil_cohesion"}
+
+
+def test_no_other_effect_forces_a_new_construction():
     m0 = MaterialSet()
     c0 = case()
     for n in NAMES:
         s = 0.5 * fx.EFFECTS[n].strength_range[1]
         c, m = fx.apply_to_case(case((n, s)), m0)
-        assert build_key(c.embankment, c.seed, m) == build_key(c0.embankment, c0.seed, m0), n
+        same = build_key(c.embankment, c.seed, m) == build_key(c0.embankment, c0.seed, m0)
+        assert same == (n not in REBUILDS), n
 
 
 def test_bad_effects_are_refused():

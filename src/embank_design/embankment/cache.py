@@ -13,12 +13,45 @@ from pathlib import Path
 
 from embank_design.config import EmbankmentSpec, spec_hash, to_dict
 from embank_design.dem.io import load_model, save_model
-from embank_design.embankment.builder import BUILDER_VERSION, K_BUILD_N_M, Built, build_embankment
+from embank_design.dem.kernel_cache import current_kernel_hash
+from embank_design.dem.model import SOLVER_VERSION
+from embank_design.embankment.builder import BUILDER_VERSION, Built, build_embankment
 from embank_design.embankment.materials import MaterialSet
 from embank_design.embankment.resolution import preset
 
-# material fields an impact sets itself (impact/setup.py), so they do not key the construction
-_SET_AT_IMPACT = {"name", "source", "soil_kn_N_m", "soil_ks_N_m", "bond_strength_scale", "beta_n"}
+# What the construction (embankment/builder.py) reads of a MaterialSet: these key the cache.
+BUILD_FIELDS = frozenset({
+    "soil_density_kg_m3",
+    "soil_kn_N_m", "soil_ks_N_m",                   # the fill is built at its own stiffness
+    "soil_mu", "soil_rolling_mu",                   # restored after each lift's compaction
+    "soil_cohesion_Pa", "bond_strength_scale",      # cohesion bonds before the release
+    "soil_geogrid_mu",
+    "wall_kn_N_m",                                  # foundation and formwork walls
+    "geogrid_density_kg_m3", "geogrid_strength_N_m", "geogrid_rupture_strain",
+    "facing_density_kg_m3", "facing_strength_N_m", "facing_rupture_strain",
+})
+# What the construction does not read (or reads with no effect): an impact sets it itself
+# (impact/setup.py, impact/slice.py), or nothing reads it.
+IMPACT_FIELDS = frozenset({
+    "beta_n",                                       # the build damps at a fixed 0.2
+    "block_kn_N_m", "block_mu",                     # no block during construction
+    "geogrid_radius_m", "facing_radius_m",          # chain radius comes from the resolution
+    "geogrid_shear_strength_N_m", "facing_shear_strength_N_m",  # chains: shear = tensile
+    "soil_unit_weight_N_m3", "fill_phi_deg", "fill_cohesion_Pa", "fill_shear_modulus_Pa",
+    "slice_kappa", "slice_psi",                     # the slice model, at impact
+})
+LABEL_FIELDS = frozenset({"name", "source"})
+# Rule for fields not listed yet: slice-model and side-shear parameters act at impact only.
+IMPACT_PREFIXES = ("slice_", "side_")
+
+
+def is_build_field(name: str) -> bool:
+    """Whether MaterialSet field `name` keys the build cache. A field in no list and not named
+    by IMPACT_PREFIXES counts as a build field: an unclassified field costs a rebuild, never a
+    stale build (and tests/unit/test_build_cache.py fails until it is classified)."""
+    if name in BUILD_FIELDS:
+        return True
+    return not (name in IMPACT_FIELDS or name in LABEL_FIELDS or name.startswith(IMPACT_PREFIXES))
 
 
 def cache_dir() -> Path:
@@ -27,10 +60,13 @@ def cache_dir() -> Path:
 
 
 def build_key(spec: EmbankmentSpec, seed: int, mats: MaterialSet) -> str:
-    m = {k: v for k, v in mats.to_dict().items() if k not in _SET_AT_IMPACT}
+    """Hash of what a build depends on: spec, seed, the build fields of `mats`, the resolution
+    preset's values, builder and solver versions, kernel sources."""
+    m = {k: v for k, v in mats.to_dict().items() if is_build_field(k)}
     res = asdict(preset(spec.resolution))
     return spec_hash({"spec": to_dict(spec), "seed": seed, "materials": m, "resolution": res,
-                      "builder": BUILDER_VERSION, "k_build": K_BUILD_N_M})
+                      "builder": BUILDER_VERSION, "solver": SOLVER_VERSION,
+                      "kernels": current_kernel_hash()})
 
 
 def get_built(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progress=None) -> Built:

@@ -97,7 +97,8 @@ def parse_effects(values: list[str]) -> tuple:
 
 
 def build_case(mass, velocity, energy, shape, impact_height, height, base_width, face_angle,
-               unreinforced, resolution, effects, seed, max_time, impact_number=1):
+               unreinforced, resolution, effects, seed, max_time, impact_number=1, slice_model="B",
+               slice_parameter=None, block_density=2650.0):
     """A CaseSpec from command options (energy in kJ); exits 2 naming a bad parameter."""
     from embank_design.config import BlockSpec, CaseSpec, EmbankmentSpec, GeometrySpec, SpecError
     from embank_design.units import kJ_to_J, mass_from_energy_kg, velocity_from_energy_m_s
@@ -117,9 +118,11 @@ def build_case(mass, velocity, energy, shape, impact_height, height, base_width,
         geo = GeometrySpec(height_m=height, base_width_m=base_width, uphill_face_deg=face_angle,
                            downhill_face_deg=face_angle, n_layers=max(1, round(height / 0.6)))
         return CaseSpec(embankment=EmbankmentSpec(geometry=geo, reinforced=not unreinforced, resolution=resolution),
-                        block=BlockSpec(mass_kg=mass, velocity_m_s=velocity, shape=shape),
+                        block=BlockSpec(mass_kg=mass, velocity_m_s=velocity, shape=shape,
+                                        density_kg_m3=block_density),
                         impact_height_m=impact_height, seed=seed, effects=parse_effects(effects),
-                        max_time_s=max_time, impact_number=impact_number)
+                        max_time_s=max_time, impact_number=impact_number, slice_model=slice_model,
+                        slice_parameter=slice_parameter)
     except SpecError as e:
         fail(str(e))
 
@@ -138,7 +141,12 @@ def simulate_command(
     resolution: Annotated[str, typer.Option(help="Disk-size preset: tiny, campaign, paper")] = "campaign",
     effect: Annotated[Optional[list[str]], typer.Option(help="Unmodelled effect NAME=STRENGTH (repeatable)")] = None,
     seed: Annotated[int, typer.Option(help="Packing seed")] = 0,
-    max_time: Annotated[float, typer.Option(help="Longest simulated impact time [s]")] = 1.5,
+    max_time: Annotated[float, typer.Option(help="Longest simulated impact time [s]")] = 3.0,
+    slice_model: Annotated[str, typer.Option(help="3D block on the 2D slice (DESIGN §2): B equivalent block, "
+                                                  "C side-shear slice")] = "B",
+    slice_parameter: Annotated[Optional[float], typer.Option(
+        help="kappa for B [2, 20], psi for C [0.3, 3] (default: the calibrated value)")] = None,
+    block_density: Annotated[float, typer.Option(help="Block density [kg/m³] (the seed's Meano block: 3120)")] = 2650.0,
     out: Annotated[Optional[str], typer.Option(help="Folder for pictures and the snapshot")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the outputs as one JSON object")] = False,
 ) -> None:
@@ -146,17 +154,26 @@ def simulate_command(
     import json
 
     case = build_case(mass, velocity, energy, shape, impact_height, height, base_width, face_angle,
-                      unreinforced, resolution, effect, seed, max_time)
+                      unreinforced, resolution, effect, seed, max_time, slice_model=slice_model,
+                      slice_parameter=slice_parameter, block_density=block_density)
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from embank_design.impact.runner import run_impact
 
+    from embank_design.embankment.materials import default_set
+    from embank_design.impact.slice import slice_block
+
     err = Console(stderr=True)
     b = case.block
+    mats, status = default_set()
+    sb = slice_block(case, mats)
     err.print(f"block {b.mass_kg:.0f} kg {b.shape} at {b.velocity_m_s:.2f} m/s = {b.energy_J / 1e3:.0f} kJ, "
               f"impact at {case.impact_height_m:g} m (sp/h = {case.sp_over_h:.2f}), "
               f"{'reinforced' if case.embankment.reinforced else 'unreinforced'}, resolution {resolution}")
+    err.print(f"slice model {case.slice_model} ({'kappa' if case.slice_model == 'B' else 'psi'} = "
+              f"{sb.slice_parameter:.3g}): {sb.mass_per_m_kg:.0f} kg/m, size {sb.size_m:.2f} m, slice width "
+              f"{sb.width_m:.2f} m; material set '{mats.name}': fill {status['fill']}; structure {status['structure']}")
     with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=err,
                   transient=True) as bar:
         task = bar.add_task("starting", total=1.0)
@@ -245,21 +262,26 @@ def calibrate_fill_command(
 @app.command("validate")
 def validate_command(
     resolution: Annotated[str, typer.Option(help="Disk-size preset of the validation runs")] = "campaign",
-    fine: Annotated[str, typer.Option(help="Finer preset for the discretisation finding, or 'none'")] = "paper",
-    coarse: Annotated[Optional[str], typer.Option(help="Coarser preset it is compared with (default: --resolution)")] = None,
+    coarse: Annotated[str, typer.Option(help="Coarser preset for the discretisation finding (e)")] = "tiny",
+    slice_models: Annotated[str, typer.Option(help="Slice models to validate side by side, comma-separated")] = "B,C",
     seed: Annotated[int, typer.Option(help="Packing seed")] = 0,
     workers: Annotated[int, typer.Option(min=1, max=64, help="Parallel processes")] = 2,
     data_dir: Annotated[Optional[str], typer.Option(help="Data folder (default: the repository's data/)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON")] = False,
 ) -> None:
-    """Run the calibrated model on the seed's Table 2, its findings and the literature ranges."""
+    """Validate the calibrated model (nothing fitted): MEANO-2, MEANO-U1, the seed's Table 2 and
+    findings, plausibility; both slice models side by side, the better one is the default."""
     import json
 
-    from embank_design.config import RESOLUTIONS
+    from embank_design.config import RESOLUTIONS, SLICE_MODELS
 
-    for name, val in (("resolution", resolution), ("fine", fine), ("coarse", coarse or resolution)):
-        if val not in RESOLUTIONS and not (name == "fine" and val == "none"):
+    for name, val in (("resolution", resolution), ("coarse", coarse)):
+        if val not in RESOLUTIONS:
             fail(f"{name}={val!r} is not one of {', '.join(RESOLUTIONS)}")
+    models = tuple(m.strip() for m in slice_models.split(",") if m.strip())
+    for m in models:
+        if m not in SLICE_MODELS:
+            fail(f"slice_models={slice_models!r}: {m!r} is not one of {', '.join(SLICE_MODELS)}")
     from rich.console import Console
 
     from embank_design.calibration.report import print_validation
@@ -267,7 +289,7 @@ def validate_command(
     from embank_design.campaign.paths import data_dir as resolve_data
 
     err = Console(stderr=True)
-    rep = validate(resolution, seed, None if fine == "none" else fine, coarse,
+    rep = validate(resolution, seed, models, coarse,
                    progress=lambda n, k, key: err.print(f"[{n + 1}/{k}] {key}"), workers=workers,
                    data_dir=data_dir)
     paths = write_validation(rep, resolve_data(data_dir))

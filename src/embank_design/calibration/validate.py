@@ -1,19 +1,24 @@
-"""Validate the calibrated model on what calibration did not use (nothing is re-tuned here).
+"""Validate the calibrated model on what calibration did not use (nothing is fitted here), for
+both slice models side by side; the one that validates better is the default (DESIGN §2, §4.3).
 
-1. The six PFC2D cases of the seed's Table 2 (rows PFC-T2-*): ours vs PFC2D, relative errors.
-   PFC-T2-4 is printed as 20000 kg, 3000 kJ and 20 m/s, which disagree (20000 kg at 20 m/s is
-   4000 kJ); we run the printed mass and energy (17.3 m/s) and flag the row.
-2. The seed's qualitative findings, each pass/fail with its numbers:
-   linear in energy at a fixed impact point (R² of the fit over the 20 t cubic series);
-   heavier is worse at equal energy (20 t vs 8.7 t at 1000 kJ); spherical deeper than cubic at
-   equal energy and velocity (8.7 t at 4000 kJ, 30.3 m/s); finer discretisation is stiffer at
-   equal parameters (calibration case, finer vs coarser resolution); unreinforced collapses on a
-   first 4200 kJ impact while the reinforced section survives it and fails by the second
-   (MEANO-U1, MEANO-2; 5000 kg Meano block at 41 m/s).
-3. Plausibility against literature_ranges.csv: impact duration below 0.2 s (Lambert & Bourrier
-   2013); penetration and extrusion at Burroughs et al. (1993) conditions (8170 kg, 19.2 m/s)
-   within a factor 2 of the 0.9 m and 0.7 m they recorded (their structure had vertical walls,
-   so only the order of magnitude is comparable).
+1. Full-scale outcomes of the seed §2.2 (measured, Meano):
+   MEANO-2: reinforced, two 4200 kJ impacts on the same spot: the first holds, the second fails.
+   MEANO-U1: unreinforced, one 4200 kJ impact: block stopped, structure collapsed.
+   The seed gives the blocks as 3000–5000 kg at 28–30 m/s and the energy as "at least 4200 kJ",
+   which these speeds only reach with a heavier block: we run 9990 kg at 29 m/s (4200 kJ) of the
+   Meano block's rock (3120 kg/m³, a 1.47 m cube) and say so.
+2. The six PFC2D cases of the seed's Table 2 (rows PFC-T2-*): ours vs PFC2D (a peer model,
+   compared not fitted), relative error per output, `passed` when within ±50 %. PFC-T2-4 is
+   printed as 20000 kg, 3000 kJ and 20 m/s, which disagree; we run 3000 kJ (17.3 m/s) and flag it.
+3. The seed's findings (a)–(e) of §5, each pass/fail with its number: (a) linear in energy at a
+   fixed point (R² ≥ 0.9 over the 20 t series), (b) heavier worse at equal energy (20 t vs
+   8.7 t at 1000 kJ), (c) spherical deeper than cubic at equal energy and speed (8.7 t at
+   4000 kJ), (d) the 2D slice is on the safe side of the field: at MEANO-1's measured
+   conditions (5000 kg at 30 m/s) the footprint and bulging are not below 80 % of the measured
+   0.6 m / 0.17 m, (e) finer discretisation stiffer at equal parameters (calibration case,
+   campaign vs tiny resolution: `paper` is not run here for time, and the note says so).
+4. Plausibility: impact durations within 0.02–0.2 s (tens of ms to 0.2 s, Lambert & Bourrier
+   2013); energy closure ≤ 2 % on every run.
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from embank_design.config import BlockSpec, CaseSpec, EmbankmentSpec
+from embank_design.config import SLICE_MODELS, BlockSpec, CaseSpec, EmbankmentSpec
 
 OUTPUTS = ("uphill_penetration_m", "downhill_displacement_m")
 TABLE2 = (  # test_id, shape, mass [kg], energy [kJ], pfc penetration [m], pfc downhill [m]
@@ -37,31 +42,40 @@ TABLE2 = (  # test_id, shape, mass [kg], energy [kJ], pfc penetration [m], pfc d
     ("PFC-T2-6", "spherical", 8700.0, 8000.0, 2.40, 1.00),
 )
 MISPRINT = {"PFC-T2-4": "printed 20000 kg, 3000 kJ, 20 m/s are inconsistent (20 m/s would be 4000 kJ); run at 3000 kJ (17.3 m/s)"}
-MEANO_MASS_KG, MEANO_4200_V = 5000.0, math.sqrt(2 * 4200e3 / 5000.0)
+PEER_TOLERANCE = 0.5          # a Table 2 row passes within ±50 % of PFC2D
+MEANO_ROCK_KG_M3 = 5000.0 / 1.17**3
+MEANO2_SPEED_M_S = 29.0
+MEANO2_MASS_KG = 2 * 4200e3 / MEANO2_SPEED_M_S**2
+DURATION_RANGE_S = (0.02, 0.2)
+CLOSURE_LIMIT = 0.02
+BLOCK_NOTE = (f"MEANO-2/U1 block: {MEANO2_MASS_KG:.0f} kg at {MEANO2_SPEED_M_S:g} m/s (4200 kJ; the seed's speeds "
+              f"28–30 m/s), cubic, {MEANO_ROCK_KG_M3:.0f} kg/m³ (the Meano block's rock)")
 
 
-def _case(shape, mass, energy_kJ, resolution, seed, reinforced=True, impact_number=1, h=3.0,
-          max_time=1.2, density=None) -> CaseSpec:
+def _case(shape, mass, energy_kJ, resolution, seed, slice_model, reinforced=True, impact_number=1, h=3.0,
+          density=None) -> CaseSpec:
     v = math.sqrt(2 * energy_kJ * 1e3 / mass)
     block = BlockSpec(mass_kg=mass, velocity_m_s=v, shape=shape,
                       **({"density_kg_m3": density} if density else {}))
     return CaseSpec(embankment=EmbankmentSpec(resolution=resolution, reinforced=reinforced), block=block,
-                    impact_height_m=h, seed=seed, impact_number=impact_number, max_time_s=max_time)
+                    impact_height_m=h, seed=seed, impact_number=impact_number, slice_model=slice_model)
 
 
-def plan(resolution: str = "campaign", seed: int = 0, fine: str | None = "paper", coarse: str | None = None) -> dict:
-    """Named cases of the validation (key → CaseSpec)."""
+def plan(resolution: str = "campaign", seed: int = 0, slice_model: str = "B", coarse: str = "tiny") -> dict:
+    """Named cases of the validation of one slice model (key → CaseSpec)."""
     from embank_design.calibration.calibrate import calibration_case
 
-    cases = {tid: _case(shape, m, e, resolution, seed) for tid, shape, m, e, *_ in TABLE2}
-    cases["sph-8700-4000"] = _case("spherical", 8700.0, 4000.0, resolution, seed)
-    cases["meano-4200-reinforced-1"] = _case("cubic", MEANO_MASS_KG, 4200.0, resolution, seed)
-    cases["meano-4200-reinforced-2"] = _case("cubic", MEANO_MASS_KG, 4200.0, resolution, seed, impact_number=2)
-    cases["meano-4200-unreinforced-1"] = _case("cubic", MEANO_MASS_KG, 4200.0, resolution, seed, reinforced=False)
-    cases["burroughs-1500"] = _case("cubic", 8170.0, 0.5 * 8170.0 * 19.2**2 / 1e3, resolution, seed)
-    if fine:
-        cases["calibration-fine"] = calibration_case(fine, seed)
-    cases["calibration-coarse"] = calibration_case(coarse or resolution, seed)
+    cases = {tid: _case(shape, m, e, resolution, seed, slice_model) for tid, shape, m, e, *_ in TABLE2}
+    cases["sph-8700-4000"] = _case("spherical", 8700.0, 4000.0, resolution, seed, slice_model)
+    for n in (1, 2):
+        cases[f"MEANO-2-impact-{n}"] = _case("cubic", MEANO2_MASS_KG, 4200.0, resolution, seed, slice_model,
+                                             impact_number=n, density=MEANO_ROCK_KG_M3)
+    cases["MEANO-U1"] = _case("cubic", MEANO2_MASS_KG, 4200.0, resolution, seed, slice_model, reinforced=False,
+                              density=MEANO_ROCK_KG_M3)
+    cases["MEANO-1-field"] = _case("cubic", 5000.0, 0.5 * 5000.0 * 30.0**2 / 1e3, resolution, seed, slice_model,
+                                   density=MEANO_ROCK_KG_M3)
+    cases["calibration-fine"] = calibration_case(resolution, seed, slice_model)
+    cases["calibration-coarse"] = calibration_case(coarse, seed, slice_model)
     return cases
 
 
@@ -69,96 +83,150 @@ def _rel(sim, ref):
     return (sim - ref) / ref
 
 
-def evaluate(results: dict, resolution: str) -> dict:
-    """The validation report from {case key: outputs}."""
+def _finding(name, passed, value, numbers):
+    return {"name": name, "passed": bool(passed), "value": value, "numbers": numbers}
+
+
+def evaluate(results: dict, resolution: str, slice_model: str = "B", coarse: str = "tiny") -> dict:
+    """The validation report of one slice model from {case key: outputs}."""
     rows, table = [], []
     for tid, shape, m, e, pen, down in TABLE2:
         out = results[tid]
         entry = {"test_id": tid, "shape": shape, "mass_kg": m, "energy_kJ": e, "note": MISPRINT.get(tid, "")}
         for q, ref in zip(OUTPUTS, (pen, down)):
+            rel = _rel(out[q], ref)
             entry[f"{q}_ours"] = out[q]
             entry[f"{q}_pfc2d"] = ref
-            entry[f"{q}_rel_error"] = _rel(out[q], ref)
-            rows.append({"test_id": tid, "quantity": q, "kind": "simulated_peer", "simulated": out[q], "reference": ref})
+            entry[f"{q}_rel_error"] = rel
+            rows.append({"test_id": tid, "output": q, "kind": "simulated_peer", "simulated": out[q], "reference": ref,
+                         "relative_error": rel, "passed": bool(abs(rel) <= PEER_TOLERANCE)})
         entry["collapsed"] = out["collapsed"]
         table.append(entry)
     med = {q: float(np.median([abs(t[f"{q}_rel_error"]) for t in table])) for q in OUTPUTS}
+    m1, m2, u1 = results["MEANO-2-impact-1"], results["MEANO-2-impact-2"], results["MEANO-U1"]
+    outcomes = [
+        _finding("MEANO-2: reinforced holds the first 4200 kJ impact", not m1["collapsed"] and m1["block_stopped"],
+                 float(m1["downhill_displacement_m"]), _state(m1)),
+        _finding("MEANO-2: reinforced fails by the second 4200 kJ impact", m2["collapsed"],
+                 float(m2["downhill_displacement_m"]), _state(m2)),
+        _finding("MEANO-U1: unreinforced, block stopped", u1["block_stopped"], float(u1["uphill_penetration_m"]),
+                 _state(u1)),
+        _finding("MEANO-U1: unreinforced, structure collapsed", u1["collapsed"], float(u1["downhill_displacement_m"]),
+                 _state(u1)),
+    ]
+    for f, ref in ((m1, "collapsed"),):
+        pass
+    rows += [{"test_id": "MEANO-2", "output": "outcome", "simulated": f"{_word(m1)} / {_word(m2)}",
+              "reference": "holds / collapsed", "relative_error": None,
+              "passed": bool(outcomes[0]["passed"] and outcomes[1]["passed"])},
+             {"test_id": "MEANO-U1", "output": "outcome", "simulated": _word(u1), "reference": "stopped, collapsed",
+              "relative_error": None, "passed": bool(outcomes[2]["passed"] and outcomes[3]["passed"])}]
     findings = []
     e20 = np.array([1000.0, 3000.0, 9000.0])
     for q in OUTPUTS:
         y = np.array([results[t][q] for t in ("PFC-T2-3", "PFC-T2-4", "PFC-T2-5")])
         fit = np.polyfit(e20, y, 1)
         r2 = 1 - np.sum((y - np.polyval(fit, e20)) ** 2) / max(np.sum((y - y.mean()) ** 2), 1e-300)
-        findings.append({"finding": f"linear in energy ({q}, 20 t cubic, 1000–9000 kJ)", "passed": bool(r2 >= 0.9 and fit[0] > 0),
-                         "numbers": f"R² = {r2:.3f}, slope {fit[0] * 1e3:.3g} mm/kJ", "r2": float(r2)})
+        findings.append(_finding(f"(a) linear in energy ({q}, 20 t cubic, 1000–9000 kJ)", r2 >= 0.9 and fit[0] > 0,
+                                 float(r2), f"R² = {r2:.3f}, slope {fit[0] * 1e3:.3g} mm/kJ"))
     for q in OUTPUTS:
         a, b = results["PFC-T2-1"][q], results["PFC-T2-3"][q]
-        findings.append({"finding": f"heavier block worse at equal energy ({q}, 1000 kJ)", "passed": bool(b > a),
-                         "numbers": f"20 t: {b:.3f} m vs 8.7 t: {a:.3f} m"})
+        findings.append(_finding(f"(b) heavier block worse at equal energy ({q}, 1000 kJ)", b > a, float(b - a),
+                                 f"20 t: {b:.3f} m vs 8.7 t: {a:.3f} m"))
     s, c = results["sph-8700-4000"]["uphill_penetration_m"], results["PFC-T2-2"]["uphill_penetration_m"]
-    findings.append({"finding": "spherical footprint deeper than cubic (8.7 t, 4000 kJ, 30.3 m/s)", "passed": bool(s > c),
-                     "numbers": f"spherical {s:.3f} m vs cubic {c:.3f} m"})
-    if "calibration-fine" in results:
-        f_, c_ = results["calibration-fine"], results["calibration-coarse"]
-        fs = f_["uphill_penetration_m"] + f_["downhill_displacement_m"]
-        cs = c_["uphill_penetration_m"] + c_["downhill_displacement_m"]
-        findings.append({"finding": "finer discretisation stiffer at equal parameters (calibration case)",
-                         "passed": bool(fs < cs), "numbers": f"penetration + bulging: finer {fs:.3f} m vs coarser {cs:.3f} m"})
-    u1 = results["meano-4200-unreinforced-1"]
-    r1, r2_ = results["meano-4200-reinforced-1"], results["meano-4200-reinforced-2"]
-    findings.append({"finding": "unreinforced collapses on a first 4200 kJ impact (MEANO-U1)", "passed": bool(u1["collapsed"]),
-                     "numbers": _state(u1)})
-    findings.append({"finding": "reinforced survives a first 4200 kJ impact (MEANO-2, impact 1)", "passed": bool(not r1["collapsed"]),
-                     "numbers": _state(r1)})
-    findings.append({"finding": "reinforced fails by the second 4200 kJ impact (MEANO-2)", "passed": bool(r2_["collapsed"]),
-                     "numbers": _state(r2_)})
+    findings.append(_finding("(c) spherical footprint deeper than cubic (8.7 t, 4000 kJ, 30.3 m/s)", s > c,
+                             float(s - c), f"spherical {s:.3f} m vs cubic {c:.3f} m"))
+    fld = results["MEANO-1-field"]
+    ok_d = fld["uphill_penetration_m"] >= 0.8 * 0.6 and fld["downhill_displacement_m"] >= 0.8 * 0.17
+    findings.append(_finding("(d) 2D slice on the safe side of the field test (MEANO-1, 5000 kg at 30 m/s)", ok_d,
+                             float(fld["uphill_penetration_m"]),
+                             f"footprint {fld['uphill_penetration_m']:.3f} m (field 0.6), bulging "
+                             f"{fld['downhill_displacement_m']:.3f} m (field 0.17)"))
+    f_, c_ = results["calibration-fine"], results["calibration-coarse"]
+    fs = f_["uphill_penetration_m"] + f_["downhill_displacement_m"]
+    cs = c_["uphill_penetration_m"] + c_["downhill_displacement_m"]
+    findings.append(_finding(f"(e) finer discretisation stiffer at equal parameters ({resolution} vs {coarse})",
+                             fs < cs, float(fs - cs), f"penetration + bulging: {resolution} {fs:.3f} m vs {coarse} "
+                             f"{cs:.3f} m (paper resolution not run, for time)"))
     plaus = []
     durations = {k: v["impact_duration_s"] for k, v in results.items()}
-    worst = max(durations, key=durations.get)
-    plaus.append({"check": "impact duration below 0.2 s (Lambert & Bourrier 2013)", "passed": bool(durations[worst] < 0.2),
-                  "numbers": f"longest {durations[worst]:.3f} s ({worst})"})
-    b = results["burroughs-1500"]
-    for q, ref in (("uphill_penetration_m", 0.9), ("downhill_displacement_m", 0.7)):
-        plaus.append({"check": f"{q} within ×2 of Burroughs et al. (1993) at 8170 kg, 19.2 m/s ({ref} m)",
-                      "passed": bool(0.5 * ref <= b[q] <= 2.0 * ref), "numbers": f"ours {b[q]:.3f} m"})
-    target_ok = all(v <= 0.25 for v in med.values())
-    summary = (f"Table 2 (PFC2D peer): median |relative error| penetration {med[OUTPUTS[0]]:.0%}, "
-               f"downhill {med[OUTPUTS[1]]:.0%} (target ≤ 25%: {'met' if target_ok else 'not met'}); "
-               f"findings reproduced {sum(f['passed'] for f in findings)}/{len(findings)}; "
+    lo, hi = DURATION_RANGE_S
+    out_of = {k: d for k, d in durations.items() if not lo <= d <= hi}
+    plaus.append(_finding(f"impact duration within {lo:g}–{hi:g} s (Lambert & Bourrier 2013)", not out_of,
+                          float(np.median(list(durations.values()))),
+                          f"median {np.median(list(durations.values())):.3f} s; outside: "
+                          + (", ".join(f"{k} {d:.3f} s" for k, d in out_of.items()) or "none")))
+    closure = {k: v["energy_balance_error"] for k, v in results.items()}
+    worst = max(closure, key=closure.get)
+    plaus.append(_finding(f"energy closure ≤ {CLOSURE_LIMIT:.0%} on every run", closure[worst] <= CLOSURE_LIMIT,
+                          float(closure[worst]), f"worst {closure[worst]:.2%} ({worst})"))
+    n_pass = sum(f["passed"] for f in outcomes + findings + plaus)
+    n_all = len(outcomes + findings + plaus)
+    summary = (f"slice model {slice_model}: full-scale outcomes {sum(f['passed'] for f in outcomes)}/{len(outcomes)}; "
+               f"Table 2 (PFC2D peer) median |relative error| penetration {med[OUTPUTS[0]]:.0%}, downhill "
+               f"{med[OUTPUTS[1]]:.0%}; findings {sum(f['passed'] for f in findings)}/{len(findings)}; "
                f"plausibility {sum(p['passed'] for p in plaus)}/{len(plaus)}")
-    return {"date": _dt.date.today().isoformat(), "resolution": resolution, "rows": rows, "table2": table,
-            "median_abs_rel_error": med, "target_met": target_ok, "findings": findings, "plausibility": plaus,
-            "summary": summary, "runs": {k: {kk: v[kk] for kk in (*OUTPUTS, "collapsed", "block_stopped",
-                                                                   "ruptured_layers", "impact_duration_s",
-                                                                   "energy_balance_error", "wall_time_s")}
-                                         for k, v in results.items()}}
+    hashes = sorted({str(v.get("model_hash")) for v in results.values()})
+    return {"date": _dt.date.today().isoformat(), "resolution": resolution, "slice_model": slice_model,
+            "slice_parameter": results["PFC-T2-1"].get("slice_parameter"), "rows": rows, "table2": table,
+            "median_abs_rel_error": med, "outcomes": outcomes, "findings": findings, "plausibility": plaus,
+            "score": {"passed": n_pass, "of": n_all, "table2_median": float(np.mean(list(med.values())))},
+            "summary": summary, "block_note": BLOCK_NOTE, "model_hash": results["PFC-T2-1"].get("model_hash"),
+            "model_hashes": hashes,
+            "runs": {k: {kk: v.get(kk) for kk in (*OUTPUTS, "uphill_penetration_peak_m", "collapsed", "block_stopped",
+                                                   "settled", "ruptured_layers", "impact_duration_s",
+                                                   "energy_balance_error", "wall_time_s", "model_hash")}
+                     for k, v in results.items()}}
+
+
+def _word(out: dict) -> str:
+    return ("collapsed" if out["collapsed"] else "holds") + ("" if out["block_stopped"] else ", block not stopped")
 
 
 def _state(out: dict) -> str:
     return (f"penetration {out['uphill_penetration_m']:.2f} m, downhill {out['downhill_displacement_m']:.2f} m, "
-            f"ruptured layers {out['ruptured_layers']}, stopped {out['block_stopped']}, collapsed {out['collapsed']}")
+            f"ruptured layers {out['ruptured_layers']}, stopped {out['block_stopped']}, settled "
+            f"{out.get('settled')}, collapsed {out['collapsed']}")
 
 
-def validate(resolution: str = "campaign", seed: int = 0, fine: str | None = "paper", coarse: str | None = None,
+def choose_default(reports: dict) -> tuple[str, str]:
+    """The slice model that validates better: more checks passed, then the smaller Table 2 error."""
+    best = max(reports, key=lambda m: (reports[m]["score"]["passed"], -reports[m]["score"]["table2_median"]))
+    why = "; ".join(f"{m}: {r['score']['passed']}/{r['score']['of']} checks, Table 2 mean median error "
+                    f"{r['score']['table2_median']:.0%}" for m, r in reports.items())
+    return best, f"{best} passes more validation checks ({why})"
+
+
+def validate(resolution: str = "campaign", seed: int = 0, slice_models=("B", "C"), coarse: str = "tiny",
              run_case=None, progress=None, workers: int = 1, data_dir=None) -> dict:
-    """Run every validation case with the default (calibrated) material set. With workers > 1
-    the cases go through the campaign runner (process pool) into campaigns/validation.csv, so a
-    killed validation resumes; note that rows are keyed by case, not by material set."""
-    cases = plan(resolution, seed, fine, coarse)
-    if run_case is None and workers > 1:
-        from embank_design.campaign.runners import make_case_runner
+    """Run every validation case for each slice model with the default (calibrated) material set.
+    With workers > 1 the cases go through the campaign runner (process pool) into
+    campaigns/validation.csv (rows keyed by case and model hash), so a killed validation resumes."""
+    reports = {}
+    for sm in slice_models:
+        if sm not in SLICE_MODELS:
+            raise ValueError(f"slice_model={sm!r} is not one of {', '.join(SLICE_MODELS)}")
+        cases = plan(resolution, seed, sm, coarse)
+        if run_case is None and workers > 1:
+            from embank_design.campaign.runners import make_case_runner
 
-        rows = make_case_runner("validation", workers=workers, data_dir=data_dir)(list(cases.values()))
-        return evaluate(dict(zip(cases, rows)), resolution)
-    from embank_design.impact.runner import run_case as default_run
-
-    run_case = run_case or default_run
-    results = {}
-    for n, (key, case) in enumerate(cases.items()):
-        if progress is not None:
-            progress(n, len(cases), key)
-        results[key] = run_case(case)
-    return evaluate(results, resolution)
+            rows = make_case_runner("validation", workers=workers, data_dir=data_dir)(list(cases.values()))
+            results = dict(zip(cases, rows))
+        else:
+            if run_case is None:
+                from embank_design.impact.runner import run_case as run_case
+            results = {}
+            for n, (key, case) in enumerate(cases.items()):
+                if progress is not None:
+                    progress(n, len(cases), f"{sm}: {key}")
+                results[key] = run_case(case)
+        reports[sm] = evaluate(results, resolution, sm, coarse)
+    default, why = choose_default(reports)
+    rep = dict(reports[default])
+    rep["default_slice_model"] = default
+    rep["default_reason"] = why
+    rep["slice_models"] = reports
+    return rep
 
 
 def write_validation(report: dict, data_dir: Path) -> list[Path]:

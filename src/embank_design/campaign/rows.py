@@ -10,9 +10,9 @@ from __future__ import annotations
 from embank_design import config, units
 from embank_design.impact.schema import CAMPAIGN_COLUMNS, OUTPUT_KEYS
 
-STR_COLUMNS = frozenset({"case_id", "spec_hash", "model_hash", "shape", "resolution", "effects",
+STR_COLUMNS = frozenset({"case_id", "spec_hash", "model_hash", "shape", "resolution", "effects", "slice_model",
                          "solver_version"})
-BOOL_COLUMNS = frozenset({"reinforced", "block_stopped", "collapsed"})
+BOOL_COLUMNS = frozenset({"reinforced", "block_stopped", "collapsed", "settled"})
 INT_COLUMNS = frozenset({
     "n_layers", "seed", "impact_number", "broken_bonds_geogrid", "broken_bonds_facing",
     "ruptured_layers", "n_disks", "n_steps",
@@ -110,6 +110,8 @@ def input_columns(case: config.CaseSpec, cid: str, model_hash: str | None = None
         "seed": int(case.seed),
         "effects": format_effects(case.effects),
         "impact_number": int(case.impact_number),
+        "slice_model": case.slice_model,
+        "slice_parameter": None,      # the run's effective value, from its outputs
     }
 
 
@@ -140,6 +142,8 @@ def case_row(case: config.CaseSpec, result: dict, cid: str | None = None,
     for k in OUTPUT_KEYS:
         if k not in row:
             row[k] = result[k]
+    if result.get("slice_parameter") is not None:
+        row["slice_parameter"] = result["slice_parameter"]   # the value the run used
     try:
         return {c: _typed(c, row[c]) for c in CAMPAIGN_COLUMNS}
     except (TypeError, ValueError) as exc:

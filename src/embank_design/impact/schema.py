@@ -23,6 +23,8 @@ INPUT_COLUMNS = (
     "seed",
     "effects",                # "name=strength;name=strength" or ""
     "impact_number",
+    "slice_model",            # B | C (DESIGN §2)
+    "slice_parameter",        # kappa (B) or psi (C) the run used [-]
 )
 
 # Measured outputs of every run (DESIGN §6), SI.
@@ -36,15 +38,22 @@ OUTPUT_KEYS = (
     "broken_bonds_facing",
     "ruptured_layers",
     "block_stopped",
+    "settled",
     "collapsed",
     "max_impact_force_N_per_m",
+    "impact_force_kN",
     "impact_duration_s",
     "energy_friction",
     "energy_damping",
     "energy_bond_breakage",
     "energy_elastic",
     "energy_kinetic",
+    "energy_side_shear",
     "energy_balance_error",
+    "slice_width_m",
+    "porosity",
+    "unit_weight_kN_m3",
+    "prep_broken_bonds",
     "n_disks",
     "n_steps",
     "wall_time_s",

@@ -52,6 +52,13 @@ def slow_fake(case: config.CaseSpec) -> dict:
     return _outputs(case, "slow")
 
 
+def sleepy_fake(case: config.CaseSpec) -> dict:
+    """Marks its worker as busy (a file named by its pid), then sleeps far past any test."""
+    (Path(os.environ["EMBANK_TEST_BUSY_DIR"]) / str(os.getpid())).touch()
+    time.sleep(120)
+    return _outputs(case, "sleepy")
+
+
 runner = CliRunner()
 
 
@@ -173,3 +180,50 @@ def test_killed_campaign_resumes_without_loss_or_duplicates(tmp_path):
     assert len(after) == 8 and set(after["spec_hash"]) == grid and after["case_id"].is_unique
     kept = after.set_index("spec_hash").loc[before["spec_hash"], "solver_version"]
     assert (kept == "slow").all(), "rows finished before the kill must not be rerun"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return not Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] == "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM, signal.SIGINT])
+def test_stopping_a_campaign_stops_its_workers(tmp_path, sig):
+    """SIGKILL, SIGTERM or Ctrl-C of `campaign run` (the parent only, not its process group)
+    while both workers are in a case: no worker survives it for more than a few seconds."""
+    spec = tmp_path / "two.toml"
+    spec.write_text(EIGHT)
+    busy = tmp_path / "busy"
+    busy.mkdir()
+    env = {**os.environ, "EMBANK_DATA_DIR": str(tmp_path), "EMBANK_TEST_BUSY_DIR": str(busy),
+           "PYTHONPATH": os.pathsep.join([str(IMPORT_ROOT), os.environ.get("PYTHONPATH", "")])}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "embank_design.cli", "campaign", "run", str(spec), "--workers", "2",
+         "--case-function", f"{MODULE}:sleepy_fake"],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+    workers: list[int] = []
+    try:
+        deadline = time.monotonic() + 60
+        while len(workers) < 2:
+            assert proc.poll() is None, proc.stderr.read().decode()
+            assert time.monotonic() < deadline, "the workers did not start a case in 60 s"
+            time.sleep(0.05)
+            workers = [int(p.name) for p in busy.iterdir()]
+        assert all(_alive(w) for w in workers)
+        os.kill(proc.pid, sig)
+        proc.wait(timeout=20)
+        deadline = time.monotonic() + 5
+        while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        survivors = [w for w in workers if _alive(w)]
+        assert not survivors, f"workers {survivors} outlived the campaign ({sig.name})"
+    finally:
+        for pid in [proc.pid, *workers]:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        proc.wait()

@@ -5,12 +5,22 @@ in-process (workers=0, for debugging), a local process pool (default), and a Das
 cluster (`scheduler="tcp://host:port"`). The case function must be a top-level importable
 callable (it is pickled by reference) taking a CaseSpec and returning the §6 result dict.
 Workers run single-threaded numba/BLAS: one case per core.
+
+Local workers never outlive the run: each dies with its parent (Linux `PR_SET_PDEATHSIG`, and a
+watchdog thread that exits when the parent pid changes, for SIGKILL of the parent or any other
+platform), ignores SIGINT (the parent handles Ctrl-C), and the parent terminates them when the
+run is interrupted (KeyboardInterrupt, SIGTERM via the CLI) instead of waiting for their cases.
 """
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
+import signal
+import sys
+import threading
+import time
 import traceback
 import uuid
 from collections.abc import Callable, Iterable, Iterator
@@ -28,6 +38,48 @@ def single_thread_env() -> None:
     """Pin numba/OpenMP/BLAS to one thread (must run before numba is imported to take effect)."""
     for var in SINGLE_THREAD_ENV:
         os.environ[var] = "1"
+
+
+PR_SET_PDEATHSIG = 1          # linux/prctl.h
+WATCHDOG_PERIOD_S = 0.5
+
+
+def _exit_with_parent(parent_pid: int) -> None:
+    """Make this process die when `parent_pid` does (it is re-parented then)."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - exotic libc
+            pass
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(WATCHDOG_PERIOD_S)
+        os._exit(1)
+
+    if os.getppid() != parent_pid:   # the parent died before prctl took effect
+        os._exit(1)
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
+
+
+def worker_init(parent_pid: int) -> None:
+    """Initializer of a local pool worker: one thread, dies with its parent, leaves SIGINT to it."""
+    single_thread_env()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _exit_with_parent(parent_pid)
+
+
+def _terminate_workers(pool: ProcessPoolExecutor) -> None:
+    """Stop the pool's processes now (their cases are lost; rows written so far are kept)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())  # no public API for this
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(timeout=5)
+        if p.is_alive():
+            p.kill()
 
 
 def run_one(case_fn: Callable[[config.CaseSpec], dict], case: config.CaseSpec) -> dict:
@@ -58,7 +110,8 @@ def outcomes_local(items: Iterable[tuple[str, config.CaseSpec]], case_fn,
         return
     ctx = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=max(1, min(workers, len(items))), mp_context=ctx,
-                               initializer=single_thread_env)
+                               initializer=worker_init, initargs=(os.getpid(),))
+    finished = False
     try:
         futures = {pool.submit(run_one, case_fn, case): key for key, case in items}
         for fut in as_completed(futures):
@@ -66,8 +119,11 @@ def outcomes_local(items: Iterable[tuple[str, config.CaseSpec]], case_fn,
                 yield futures[fut], fut.result(), None
             except Exception as exc:
                 yield futures[fut], None, _error_text(exc)
+        finished = True
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if not finished:  # interrupted, or the consumer stopped early: do not wait for cases
+            _terminate_workers(pool)
+        pool.shutdown(wait=finished, cancel_futures=True)
 
 
 def outcomes_dask(items: Iterable[tuple[str, config.CaseSpec]], case_fn,

@@ -244,6 +244,9 @@ def calibrate_fill_command(
     seed: Annotated[int, typer.Option(help="Packing seed of the samples")] = 0,
     data_dir: Annotated[Optional[str], typer.Option(help="Data folder (default: the repository's data/)")] = None,
     package_copy: Annotated[bool, typer.Option(help="Also make it the packaged fill set")] = True,
+    width: Annotated[float, typer.Option(min=0.1, max=20.0, help="Biaxial sample width [m]")] = 1.0,
+    height: Annotated[float, typer.Option(min=0.1, max=40.0, help="Biaxial sample height [m]")] = 2.0,
+    fit: Annotated[bool, typer.Option(help="Fit the micro-parameters (else: run the tests on the start set)")] = True,
 ) -> None:
     """Fit the fill micro-parameters on element tests: biaxial at 20/50/100 kPa, direct shear on a
     geogrid chain, chain tension (DESIGN §4.1)."""
@@ -254,8 +257,10 @@ def calibrate_fill_command(
     from embank_design.calibration.element import calibrate_fill
     from embank_design.campaign.paths import data_dir as resolve_data
 
+    typer.echo(f"calibrate fill: resolution {resolution}, seed {seed}, sample {width:g} × {height:g} m, "
+               f"fit {'on' if fit else 'off'}", err=True)
     for p in calibrate_fill(resolution, seed, resolve_data(data_dir), package_copy,
-                            log=lambda m: typer.echo(m, err=True)):
+                            log=lambda m: typer.echo(m, err=True), width_m=width, height_m=height, fit=fit):
         typer.echo(f"wrote {p}")
 
 

@@ -30,6 +30,7 @@ from embank_design.config import EmbankmentSpec
 from embank_design.dem import state as st
 from embank_design.dem.materials import Material
 from embank_design.dem.model import Model
+from embank_design.embankment import compaction
 from embank_design.embankment.chains import add_chain, chain_bond_parameters, points_along
 from embank_design.embankment.materials import MaterialSet
 from embank_design.embankment.resolution import preset
@@ -100,29 +101,18 @@ def settle(model: Model, max_time_s: float, ratio: float = 2e-3, v_rest_m_s: flo
 
 def _deposit(model: Model, spec: EmbankmentSpec, y_lo: float, y_hi: float, inset: float, res, rng,
              density: float) -> np.ndarray:
-    """Fill disks on a jittered square lattice inside the section between y_lo and y_hi."""
+    """Fill disks on a jittered hexagonal lattice inside the section between y_lo and y_hi
+    (embankment/compaction.py: the loose state that compaction starts from)."""
     g = spec.geometry
-    rmax = res.soil_r_max_m
-    step = 2.02 * rmax                      # hex lattice: no initial overlaps, 0.9 packing of circles
-    ys = np.arange(y_lo + rmax, y_hi - rmax, step * math.sqrt(3.0) / 2.0)
-    xs_all, ys_all = [], []
-    for row, y in enumerate(ys):
+
+    def row(y: float) -> tuple[float, float]:
         yf = min(y, g.height_m)
-        x0 = g.uphill_face_x(yf) + inset + rmax + (0.5 * step if row % 2 else 0.0)
-        x1 = g.downhill_face_x(yf) - inset - rmax
-        if x1 <= x0:
-            continue
-        xs = np.arange(x0, x1, step)
-        xs_all.append(xs)
-        ys_all.append(np.full(len(xs), y))
-    if not xs_all:
+        return g.uphill_face_x(yf) + inset, g.downhill_face_x(yf) - inset
+
+    x, y = compaction.lattice_points(row, y_lo, y_hi, res.soil_r_max_m, rng)
+    if len(x) == 0:
         return np.zeros(0, int)
-    x = np.concatenate(xs_all)
-    y = np.concatenate(ys_all)
-    jitter = 0.02 * rmax
-    x = x + rng.uniform(-jitter, jitter, len(x))
-    y = y + rng.uniform(-jitter, jitter, len(y))
-    r = rng.uniform(res.soil_r_min_m, res.soil_r_max_m, len(x))
+    r = compaction.radii(len(x), res.soil_r_min_m, res.soil_r_max_m, rng)
     return model.add_disks(x, y, r, density, "soil", st.GROUP_SOIL)
 
 
@@ -284,22 +274,18 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
                  for face_x in (g.uphill_face_x, g.downhill_face_x)]
         # deposit in lifts, each dropped a short height and compacted under gravity (frictionless
         # grains pack dense: the compacted state), until the fill is over the layer top
-        model.set_pair("soil", "soil", mu=0.0, mu_r=0.0)
-        model.set_pair("soil", "facing", mu=0.0)
-        model.set_phase(local_damping=0.5, dt_safety=0.25)
         fill_top = grid_top
-        for _lift in range(MAX_LIFTS):
-            new = _deposit(model, spec, fill_top + 0.002, fill_top + LIFT * t_layer, 2.0 * rc, res, rng,
-                           mats.soil_density_kg_m3)
-            tag(new, k)
-            settle(model, LIFT_SETTLE_S, ratio=2e-2, v_rest_m_s=0.05)
-            d = model.disks
-            soil = (d.group == st.GROUP_SOIL) & (d.y > y0 - 0.01)
-            fill_top = float(np.percentile(d.y[soil] + d.r[soil], 90))
-            if fill_top > y1:
-                break
-        model.set_pair("soil", "soil", mu=mats.soil_mu, mu_r=mats.soil_rolling_mu)
-        model.set_pair("soil", "facing", mu=mats.soil_mu)
+        with compaction.frictionless(model, mats.soil_mu, mats.soil_rolling_mu, partners=("facing",)):
+            for _lift in range(MAX_LIFTS):
+                new = _deposit(model, spec, fill_top + 0.002, fill_top + LIFT * t_layer, 2.0 * rc, res, rng,
+                               mats.soil_density_kg_m3)
+                tag(new, k)
+                settle(model, LIFT_SETTLE_S, ratio=2e-2, v_rest_m_s=0.05)
+                d = model.disks
+                soil = (d.group == st.GROUP_SOIL) & (d.y > y0 - 0.01)
+                fill_top = float(np.percentile(d.y[soil] + d.r[soil], 90))
+                if fill_top > y1:
+                    break
         # trim to the layer top and re-settle
         d = model.disks
         cut = (d.group == st.GROUP_SOIL) & (d.y + d.r > y1)

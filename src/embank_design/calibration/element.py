@@ -1,0 +1,169 @@
+"""Element-scale calibration of the fill (DESIGN §4.1): `embank-design calibrate fill`.
+
+Biaxial tests at 20, 50, 100 kPa (element_biaxial.py) on samples made like the builder's lifts
+(element_sample.py, embankment/compaction.py), a direct shear of fill on a geogrid chain and a
+chain tension test (element_interface.py); the micro-parameters are fitted by a few bounded 1D
+searches (element_fit.py). Writes data/calibration/element/fill.json, the curves as CSV and the
+chart charts/element_tests.png (+ .svg, numbers).
+
+E50 target 30–100 MPa for a compacted sandy gravel at 50 kPa: an assumption, from the range of
+drained secant moduli of dense sands and gravels (Obrzud & Truty 2012, The Hardening Soil model —
+a practical guidebook, Zace report 100701, Table 7.1: E50_ref ≈ 30–100 MPa at 100 kPa for medium
+dense to dense sand–gravel; Kulhawy & Mayne 1990, EPRI EL-6800, §5).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import math
+import shutil
+import time
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from embank_design.calibration.element_biaxial import MAX_AXIAL_STRAIN, SERVO_TOL
+from embank_design.calibration.element_fit import (CONFINEMENTS_KPA, INTERFACE_STRESSES_KPA, TARGET_MU_INTERFACE,
+                                                   envelope, fit_fill, fit_interface, run_biaxials)
+from embank_design.calibration.element_interface import apparent_friction, chain_tension, direct_shear
+from embank_design.calibration.element_sample import COMPACTION_STRESS_PA, SHEAR_DAMPING
+from embank_design.config import check_range
+from embank_design.embankment import compaction
+from embank_design.embankment.materials import SEED_TABLE1, MaterialSet
+from embank_design.embankment.resolution import preset
+
+G = 9.81
+TARGET_UNIT_WEIGHT_KN_M3 = 19.75     # middle of the seed's 19–20.5 kN/m³
+# starting point of the fit (soil_mu: the seed's tan 35°, held; ks/kn held, no target constrains it)
+START = dict(soil_kn_N_m=1.0e8, soil_ks_N_m=0.5e8, soil_rolling_mu=0.3, bond_strength_scale=1.5,
+             soil_density_kg_m3=2350.0)
+FITTED_FIELDS = ("soil_density_kg_m3", "soil_kn_N_m", "soil_ks_N_m", "soil_mu", "soil_rolling_mu",
+                 "soil_cohesion_Pa", "bond_strength_scale", "soil_geogrid_mu")
+
+
+def _hash(d: dict) -> str:
+    return hashlib.sha256(json.dumps(d, sort_keys=True, default=float).encode()).hexdigest()[:16]
+
+
+def _band(value: float, lo: float, hi: float) -> dict:
+    return {"value": value, "range": [lo, hi], "pass": bool(lo <= value <= hi)}
+
+
+def calibrate_fill(resolution: str, seed: int, data_dir: Path, package_copy: bool, log,
+                   width_m: float = 1.0, height_m: float = 2.0, fit: bool = True,
+                   shear_box_m: tuple[float, float] = (1.0, 0.4), charts_dir: Path | None = None) -> list[Path]:
+    """Run (and fit) the element tests; write fill.json, curves, chart. Returns the paths written."""
+    check_range("sample width_m", width_m, 0.1, 20.0, "m")
+    check_range("sample height_m", height_m, 0.1, 40.0, "m")
+    t0 = time.perf_counter()
+    res = preset(resolution)
+    out_dir = Path(data_dir) / "calibration" / "element"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    charts_dir = Path(charts_dir) if charts_dir is not None else Path(data_dir).parent / "charts"
+    mats = SEED_TABLE1.with_(**START)
+    log(f"element tests: resolution {resolution} (fill disks r {res.soil_r_min_m}–{res.soil_r_max_m} m), seed {seed}, "
+        f"sample {width_m} × {height_m} m, confinements {CONFINEMENTS_KPA} kPa")
+    if fit:
+        mats = fit_fill(mats, res, width_m, height_m, seed, log)
+        mats = fit_interface(mats, res, *shear_box_m, seed, log)
+    log("final biaxial tests")
+    tests = run_biaxials(mats, res, width_m, height_m, seed)
+    n = float(np.mean([t.porosity for t in tests]))
+    mats = mats.with_(soil_density_kg_m3=compaction.grain_density(TARGET_UNIT_WEIGHT_KN_M3 * 1e3, n, G))
+    phi, c = envelope(tests)
+    for t in tests:
+        log(f"  sigma3={t.sigma3_kPa:g} kPa: q_peak={t.peak_q_kPa:.1f} kPa, E50={t.E50_MPa:.1f} MPa, n={t.porosity:.3f}, "
+            f"sigma3 rms error {t.sigma3_rms_error:.3f}")
+    log(f"  phi={phi:.2f}°, c={c:.2f} kPa")
+    log("direct shear on a geogrid chain")
+    shear = {s: direct_shear(mats, res, s, *shear_box_m, np.random.default_rng(seed)) for s in INTERFACE_STRESSES_KPA}
+    mu_app = {s: apparent_friction(cv) for s, cv in shear.items()}
+    log(f"  apparent friction {mu_app}")
+    tension = chain_tension(mats, res)
+    log(f"  chain: {tension['strength_kN_m']:.1f} kN/m at {100 * tension['strain_at_rupture']:.1f} %")
+
+    t50 = tests[CONFINEMENTS_KPA.index(50.0)]
+    nu = t50.poisson
+    e50 = {f"{t.sigma3_kPa:g}": t.E50_MPa for t in tests}
+    unit_weight = mats.soil_density_kg_m3 * G * (1.0 - n) / 1e3
+    G_MPa = t50.E50_MPa / (2.0 * (1.0 + nu))
+    mu_mean = float(np.mean(list(mu_app.values())))
+    macro = {"phi_deg": phi, "c_kPa": c, "E50_MPa": e50, "nu": nu, "G_MPa": G_MPa,
+             "K0": 1.0 - math.sin(math.radians(phi)), "unit_weight_kN_m3": unit_weight, "porosity": n,
+             "peaks": [t.summary() for t in tests]}
+    targets = {"phi_deg": _band(phi, 34.0, 36.0), "c_kPa": _band(c, 8.0, 12.0),
+               "E50_50kPa_MPa": _band(t50.E50_MPa, 30.0, 100.0),
+               "unit_weight_kN_m3": _band(unit_weight, 19.0, 20.5), "porosity": _band(n, 0.0, 0.18),
+               "interface_friction": _band(mu_mean, TARGET_MU_INTERFACE - 0.03, TARGET_MU_INTERFACE + 0.03),
+               "geogrid_strength_kN_m": _band(tension["strength_kN_m"], 47.5, 52.5),
+               "geogrid_rupture_strain": _band(tension["strain_at_rupture"], 0.10, 0.12),
+               "sigma3_servo_rms": _band(max(t.sigma3_rms_error for t in tests), 0.0, SERVO_TOL * 2)}
+    failed = [k for k, v in targets.items() if not v["pass"]]
+    materials = {k: getattr(mats, k) for k in FITTED_FIELDS}
+    materials.update(soil_unit_weight_N_m3=unit_weight * 1e3, fill_phi_deg=phi, fill_cohesion_Pa=c * 1e3,
+                     fill_shear_modulus_Pa=G_MPa * 1e6)
+    known = set(MaterialSet.__dataclass_fields__)
+    materials = {k: v for k, v in materials.items() if k in known}
+    date = _dt.date.today().isoformat()
+    doc = {
+        "status": "all targets met" if not failed else f"targets missed: {', '.join(failed)}",
+        "date": date,
+        "materials": materials,
+        "macro": macro,
+        "targets": targets,
+        "interface": {"apparent_friction": mu_mean, "per_normal_stress": {f"{s:g}": v for s, v in mu_app.items()},
+                      "measured_normal_stress_kPa": {f"{s:g}": float(cv.sigma_n_kPa.mean()) for s, cv in shear.items()},
+                      "contact_friction_soil_geogrid_mu": mats.soil_geogrid_mu, "box_m": list(shear_box_m)},
+        "geogrid_tension": {"strength_kN_m": tension["strength_kN_m"], "strain_at_rupture": tension["strain_at_rupture"]},
+        "provenance": {
+            "resolution": resolution, "seed": seed, "sample_m": [width_m, height_m],
+            "n_disks": tests[0].info["n_disks"],
+            "inertial_numbers": {f"{t.sigma3_kPa:g}": t.inertial_number for t in tests},
+            "strain_rates_1_s": {f"{t.sigma3_kPa:g}": t.strain_rate_1_s for t in tests},
+            "max_axial_strain": MAX_AXIAL_STRAIN,
+            "damping": f"local (Cundall) damping {SHEAR_DAMPING} while loading, {compaction.COMPACTION_DAMPING} "
+                       "while compacting; no viscous contact damping; gravity off",
+            "compaction": f"frictionless grains (embankment/compaction.py) servo-compacted to "
+                          f"{COMPACTION_STRESS_PA / 1e3:g} kPa, then friction restored and brought to sigma3; "
+                          "cohesion bonds formed at sigma3 at the final stiffness (d0 = max(distance, ri + rj))",
+            "unit_weight": "grain density set from the measured porosity: rho_s = gamma/(g·(1 − n)), gamma = "
+                           f"{TARGET_UNIT_WEIGHT_KN_M3} kN/m³",
+            "E50_source": __doc__.split("E50 target")[1].strip().split("\n\n")[0],
+            "fitted": fit, "material_hash": _hash(materials),
+            "wall_time_s": time.perf_counter() - t0,
+        },
+    }
+    paths = []
+    curves = pd.concat([t.curve.assign(sigma3_target_kPa=t.sigma3_kPa) for t in tests], ignore_index=True)
+    p = out_dir / "biaxial_curves.csv"
+    curves.to_csv(p, index=False, float_format="%.6g")
+    paths.append(p)
+    sh = pd.concat([cv.assign(sigma_n_target_kPa=s) for s, cv in shear.items()], ignore_index=True)
+    p = out_dir / "direct_shear_curves.csv"
+    sh.to_csv(p, index=False, float_format="%.6g")
+    paths.append(p)
+    p = out_dir / "chain_tension_curve.csv"
+    tension["curve"].to_csv(p, index=False, float_format="%.6g")
+    paths.append(p)
+    p = out_dir / "fill.json"
+    p.write_text(json.dumps(doc, indent=1, default=float) + "\n")
+    paths.append(p)
+    if package_copy:
+        dst = Path(str(resources.files("embank_design") / "basis" / "fill.json"))
+        shutil.copyfile(p, dst)
+        paths.append(dst)
+    from embank_design.plots.element import plot_element_tests
+    from embank_design.plots.save import save_chart
+
+    peaks = pd.DataFrame([{"sigma3_kPa": t.sigma3_kPa, "peak_sigma1_kPa": t.peak_sigma1_kPa} for t in tests])
+    fig = plot_element_tests(curves.rename(columns={"sigma3_kPa": "sigma3_meas_kPa"}).rename(
+        columns={"sigma3_target_kPa": "sigma3_kPa"}), peaks, phi, c, sh, tension["curve"])
+    numbers = {"macro": {k: v for k, v in macro.items() if k != "peaks"}, "peaks": peaks.to_dict("records"),
+               "interface": doc["interface"], "geogrid_tension": doc["geogrid_tension"]}
+    paths += save_chart(fig, numbers, charts_dir, "element_tests")
+    log(f"done in {time.perf_counter() - t0:.0f} s: {doc['status']}")
+    return paths

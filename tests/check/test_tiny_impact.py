@@ -19,7 +19,7 @@ BLOCK = BlockSpec(mass_kg=500.0, velocity_m_s=6.0)     # 9 kJ: any sane section 
 
 def _case(reinforced=True, seed=0):
     return CaseSpec(embankment=EmbankmentSpec(geometry=GEOMETRY, resolution="tiny", reinforced=reinforced),
-                    block=BLOCK, impact_height_m=1.5, seed=seed, max_time_s=1.0)
+                    block=BLOCK, impact_height_m=1.5, seed=seed, max_time_s=3.0)
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +52,8 @@ def test_tiny_impact_outputs_are_sane(runs):
     out = runs["reinforced"].outputs
     for k in OUTPUT_KEYS:
         assert k in out
-    assert out["block_stopped"]
+    assert out["block_stopped"] and out["settled"]   # settled: at rest with the block in contact
+    assert out["n_steps"] < 3.0 / 1e-6               # the impact phase alone (not construction)
     assert 0.0 < out["uphill_penetration_m"] <= out["uphill_penetration_peak_m"] + 0.1
     assert out["uphill_penetration_peak_m"] < BLOCK.size_m + 1.0
     assert out["max_impact_force_N_per_m"] > 0.0
@@ -62,7 +63,7 @@ def test_tiny_impact_outputs_are_sane(runs):
     # time-discretisation error (O(dt²) per contact) the closure also carries (1.3 % was seen)
     assert out["energy_balance_error"] < 0.02
     split = sum(out[k] for k in ("energy_friction", "energy_damping", "energy_bond_breakage",
-                                 "energy_elastic", "energy_kinetic")) + out["energy_gravity"]
+                                 "energy_elastic", "energy_kinetic", "energy_side_shear")) + out["energy_gravity"]
     assert split == pytest.approx(1.0, abs=0.03)  # the same terms, plus the closure error
 
 

@@ -35,7 +35,7 @@ from embank_design.embankment.chains import add_chain, chain_bond_parameters, po
 from embank_design.embankment.materials import MaterialSet
 from embank_design.embankment.resolution import preset
 
-BUILDER_VERSION = "9"
+BUILDER_VERSION = "10"
 K_BUILD_N_M = 5.0e7        # construction stiffness when the set has none (kept for old keys) [N/m]
 DRIFT_TEST_S = 1.0         # at-rest test of the finished section [s]
 CHAIN_MASS_SCALE = 4.0     # construction only: heavier chain disks allow a longer time step
@@ -117,11 +117,13 @@ def _deposit(model: Model, spec: EmbankmentSpec, y_lo: float, y_hi: float, inset
 
 
 def porosity(model: Model, spec: EmbankmentSpec, inset_m: float = 0.15) -> float:
-    """Porosity of the fill in a window inside the section (centres inside count whole)."""
+    """Porosity of the fill in a window inside the section (centres inside count whole): the
+    geogrid chains crossing the window count as solid, else each layer's geogrid band (no fill
+    disks, one chain diameter high) would be read as void and bias the porosity up by ~0.1."""
     g = spec.geometry
     d = model.disks
     y_lo, y_hi = 0.1 * g.height_m, 0.9 * g.height_m
-    sel = (d.group == st.GROUP_SOIL) & (d.y > y_lo) & (d.y < y_hi)
+    sel = np.isin(d.group, (st.GROUP_SOIL, st.GROUP_GEOGRID)) & (d.y > y_lo) & (d.y < y_hi)
     xu = np.array([g.uphill_face_x(v) for v in d.y[sel]]) + inset_m
     xd = np.array([g.downhill_face_x(v) for v in d.y[sel]]) - inset_m
     inside = (d.x[sel] > xu) & (d.x[sel] < xd)
@@ -281,6 +283,13 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
                                mats.soil_density_kg_m3)
                 tag(new, k)
                 settle(model, LIFT_SETTLE_S, ratio=2e-2, v_rest_m_s=0.05)
+                d = model.disks
+                soil = (d.group == st.GROUP_SOIL) & (d.y > y0 - 0.01)
+                top = float(np.max(d.y[soil] + d.r[soil]))
+                inset = 2.0 * rc + 0.5 * res.soil_r_min_m
+                compaction.plate_compact(model, lambda yy: (g.uphill_face_x(yy) + inset,
+                                                            g.downhill_face_x(yy) - inset),
+                                         top, res.soil_r_min_m)
                 d = model.disks
                 soil = (d.group == st.GROUP_SOIL) & (d.y > y0 - 0.01)
                 fill_top = float(np.percentile(d.y[soil] + d.r[soil], 90))

@@ -80,3 +80,45 @@ def grain_density(unit_weight_N_m3: float, porosity: float, g_m_s2: float = 9.81
     """Disk (grain) density giving a bulk unit weight at a porosity: rho_s = gamma/(g·(1 − n))
     [kg/m³]."""
     return unit_weight_N_m3 / (g_m_s2 * (1.0 - porosity))
+
+
+PLATE_STRESS_PA = 100e3    # compaction stress of a lift, the element samples' (element_sample.py) [Pa]
+PLATE_TOL = 0.05           # relative stress tolerance of the plate servo [-]
+PLATE_RELAX = 0.3          # fraction of the stress error corrected per servo update [-]
+PLATE_CHUNK = 50           # steps between servo updates
+
+
+def plate_compact(model: Model, x_range: Callable[[float], tuple[float, float]], y_surface_m: float,
+                  r_min_m: float, stress_Pa: float = PLATE_STRESS_PA, max_time_s: float = 0.6) -> dict:
+    """Compact the top lift with a rigid plate servo-pressed down to `stress_Pa` (a roller's
+    contact stress), then lift it off: the same stress and frictionless grains as the element
+    samples are compacted with, so the embankment's fill reaches the samples' porosity.
+
+    The plate is a wall spanning `x_range(y)` at its height y; it starts just above the fill
+    surface `y_surface_m` and moves by Δy = relax·(σ − σ_target)·L/k between chunks (k: the
+    touching disks' stiffness, step capped at 2 % of r_min). Call inside `frictionless`.
+    Returns the reached stress [Pa] and the plate's travel [m]."""
+    y = y_surface_m + 1e-3
+    left, right = x_range(y)
+    wall = model.add_wall((left, y), (right, y), "wall")
+    kn = float(model.mats.kn[model.materials.id("soil"), model.materials.id("wall")])
+    w, d = model.walls, model.disks
+    max_step = 0.02 * r_min_m
+    t_end = model.time_s + max_time_s
+    sig = 0.0
+    y0 = y
+    while model.time_s < t_end:
+        model.run(steps=PLATE_CHUNK, chunk=PLATE_CHUNK)
+        length = max(right - left, 1e-6)
+        sig = float(w.fy[wall]) / length
+        touching = int(np.sum((d.y + d.r > y) & (d.x > left) & (d.x < right) & (d.y < y)))
+        if abs(sig - stress_Pa) < PLATE_TOL * stress_Pa and model.unbalanced_force_ratio() < 2e-2:
+            break
+        k = max(touching, 1) * kn
+        step = float(np.clip(PLATE_RELAX * (stress_Pa - sig) * length / k, -max_step, max_step))
+        y -= step
+        left, right = x_range(y)
+        w.x0[wall], w.y0[wall], w.x1[wall], w.y1[wall] = left, y, right, y
+    model.set_wall_active(wall, False)
+    model.run(steps=20 * PLATE_CHUNK, chunk=PLATE_CHUNK)   # unload: elastic, the density stays
+    return {"stress_Pa": sig, "travel_m": y0 - y}

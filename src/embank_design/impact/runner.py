@@ -64,6 +64,9 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
     """Simulate `case`. `progress(fraction, text)` is called as the run goes."""
     t0 = time.perf_counter()
     mats = materials or load_materials(case.embankment.materials)
+    # the model is the case's material set before its effects: the effects are in the case's spec
+    # hash, so a row keyed (spec hash, model hash) agrees with campaign/rows.py
+    m_hash = model_hash(case, mats)
     if case.effects:
         from embank_design.gap.effects import apply_to_case  # noqa: PLC0415 (optional path)
         case, mats = apply_to_case(case, mats)
@@ -206,7 +209,7 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
         "slice_block_size_m": sblock.size_m,
         "slice_block_mass_kg_m": sblock.mass_per_m_kg,
         "materials": mats.name,
-        "model_hash": model_hash(case, mats),
+        "model_hash": m_hash,
         "n_disks": model.n_disks,
         "n_steps": model.n_steps - steps0,
         "wall_time_s": time.perf_counter() - t0,

@@ -33,7 +33,10 @@ from embank_design.embankment.resolution import Resolution
 INERTIAL_NUMBER = 5e-4     # target inertial number of the loading [-]
 MAX_AXIAL_STRAIN = 0.08
 RECORD_EVERY = 10          # chunks per recorded point
-LOADING_RELAX = 0.3        # servo gain while loading: the failing sample is soft and dilates fast [-]
+LOADING_RELAX = 0.15        # servo gain while loading: the failing sample is soft and dilates fast [-]
+LOADING_INTEGRAL = 0.1     # integral gain (fraction of the proportional step accumulated per update): a
+                           # dilating sample needs the side walls to move steadily, which a proportional
+                           # servo only does with a standing error (it was ~15 % at 20 kPa) [-]
 SERVO_TOL = 0.05           # sigma3 held within this fraction (rms over the test) [-]
 
 
@@ -108,14 +111,21 @@ def biaxial(mats: MaterialSet, res: Resolution, sigma3_kPa: float, width_m: floa
     q_peak, ea_peak = 0.0, 0.0
     k = 0
     step = FINE_STEP * res.soil_r_min_m
+    integral = 0.0
     while True:
         dt = m.dt
         box.move(TOP, rate * h0 * CHUNK * dt)
         s = box.run()
         acc += (s[TOP], 0.5 * (s[LEFT] + s[RIGHT]))
         n_acc += 1
+        # both side walls move by the same step, from their mean stress: two independent servos
+        # chase the sample sideways (one retreats, the other pushes; local damping then reads
+        # the drift as stress), the mean servo leaves its translation alone
+        s_side = 0.5 * (s[LEFT] + s[RIGHT])
+        i_next = integral
         for side in (LEFT, RIGHT):
-            box.servo(side, s3, step, s[side], LOADING_RELAX)
+            i_next = box.servo(side, s3, step, s_side, LOADING_RELAX, integral, LOADING_INTEGRAL)
+        integral = i_next
         k += 1
         if k % RECORD_EVERY:
             continue

@@ -34,6 +34,7 @@ SERVO_RELAX = 0.05         # fraction of the stress error corrected per update [
                            # wall move needs ~10 updates to cross the sample (wave transit + damping)
 COMPACTION_RELAX = 0.4     # the same while compacting frictionless grains (soft, step-capped)
 COMPACTION_STRESS_PA = 100e3   # frictionless compaction stress, before unloading to sigma3 [Pa]
+COMPACTION_STEP = 0.04     # largest wall step per chunk while compacting frictionless grains, in r_min [-]
 SAMPLE_MODULUS = 0.3       # guess of the packing's modulus in units of kn per metre (servo gain only) [-]
 FINE_STEP = 0.02          # largest servo step once grains have friction, in r_min [-]
 SHEAR_DAMPING = 0.7        # local damping while loading (quasi-static, PFC's default) [-]
@@ -101,19 +102,26 @@ class Box:
             w.y1[k] += sign * delta_m
 
     def servo(self, side: int, target_Pa: float, max_step_m: float, sig: float,
-              relax: float = SERVO_RELAX) -> None:
-        """One servo update of a wall towards its target stress, from its measured stress sig [Pa]."""
+              relax: float = SERVO_RELAX, integral_m: float = 0.0, integral_gain: float = 0.0) -> float:
+        """One servo update of a wall towards its target stress, from its measured stress sig [Pa]:
+        the proportional step plus `integral_m`, the accumulated `integral_gain` × past
+        proportional steps (PI control: holds a wall moving steadily without a standing error).
+        Returns the updated integral [m]."""
         wid, hgt = self.size
         length = hgt if side in (LEFT, RIGHT) else wid
         k_wall = self.model.mats.kn[self.model.materials.id("soil"), self.model.materials.id("platen")]
         nc = self.n_touching(side)
-        if nc == 0:
-            step = max_step_m
-        else:
-            span = wid if side in (LEFT, RIGHT) else hgt
-            k = 1.0 / (1.0 / (nc * k_wall) + span / (SAMPLE_MODULUS * 2.0 * k_wall * length))
-            step = relax * (target_Pa - sig) * length / k
-        self.move(side, float(np.clip(step, -max_step_m, max_step_m)))
+        if nc == 0 and sig <= 0.0:
+            # out of touch: approach, and leave the integral alone (the wall may be free only at
+            # this instant, and an integral fed with approach steps pushes the stress above target)
+            self.move(side, max_step_m)
+            return integral_m
+        span = wid if side in (LEFT, RIGHT) else hgt
+        k = 1.0 / (1.0 / (max(nc, 1) * k_wall) + span / (SAMPLE_MODULUS * 2.0 * k_wall * length))
+        step = relax * (target_Pa - sig) * length / k
+        integral_m = float(np.clip(integral_m + integral_gain * step, -max_step_m, max_step_m))
+        self.move(side, float(np.clip(step + integral_m, -max_step_m, max_step_m)))
+        return integral_m
 
 
 def make_box(model: Model, width_m: float, height_m: float) -> Box:
@@ -173,8 +181,10 @@ class Sample:
 
 
 def make_sample(mats: MaterialSet, res: Resolution, width_m: float, height_m: float, sigma3_Pa: float,
-                rng: np.random.Generator, max_time_s: float = 3.0) -> Sample:
-    """A compacted, bonded fill sample under isotropic stress sigma3 (gravity off)."""
+                rng: np.random.Generator, max_time_s: float | None = None) -> Sample:
+    """A compacted, bonded fill sample under isotropic stress sigma3 (gravity off). max_time_s
+    (default 1.5 s per metre of width + height: a wall closes at most COMPACTION_STEP·r_min per
+    chunk) bounds the compaction [s]."""
     check_range("sample width_m", width_m, 6.0 * res.soil_r_max_m, 20.0, "m")
     check_range("sample height_m", height_m, 6.0 * res.soil_r_max_m, 40.0, "m")
     check_range("confinement sigma3_Pa", sigma3_Pa, 0.0, 2.0e6, "Pa", low_open=True)
@@ -185,7 +195,9 @@ def make_sample(mats: MaterialSet, res: Resolution, width_m: float, height_m: fl
     r = compaction.radii(len(x), res.soil_r_min_m, res.soil_r_max_m, rng)
     model.add_disks(x, y, r, mats.soil_density_kg_m3, "soil", st.GROUP_SOIL)
     iso = {k: sigma3_Pa for k in (BOTTOM, TOP, LEFT, RIGHT)}
-    step = 0.02 * res.soil_r_min_m
+    if max_time_s is None:
+        max_time_s = 1.5 * (width_m + height_m)
+    step = COMPACTION_STEP * res.soil_r_min_m
     with compaction.frictionless(model, mats.soil_mu, mats.soil_rolling_mu, partners=()):
         consolidate(box, {k: COMPACTION_STRESS_PA for k in iso}, max_time_s, tol=0.02, max_step_m=step,
                     ratio=1e-2, relax=COMPACTION_RELAX)

@@ -35,7 +35,7 @@ from embank_design.embankment.chains import add_chain, chain_bond_parameters, po
 from embank_design.embankment.materials import MaterialSet
 from embank_design.embankment.resolution import preset
 
-BUILDER_VERSION = "10"
+BUILDER_VERSION = "11"
 K_BUILD_N_M = 5.0e7        # construction stiffness when the set has none (kept for old keys) [N/m]
 DRIFT_TEST_S = 1.0         # at-rest test of the finished section [s]
 CHAIN_MASS_SCALE = 4.0     # construction only: heavier chain disks allow a longer time step
@@ -44,7 +44,8 @@ LIFT = 1.0                 # height of one deposited lift, in layer thicknesses
 MAX_LIFTS = 8
 FINAL_SETTLE_FACTOR = 3.0   # the released embankment settles up to this many stage times
 LIFT_SETTLE_S = 0.4         # longest settling of one lift [s]
-BASE_MARGIN_M = 4.0        # the foundation wall extends this far beyond both toes [m]
+BASE_MARGIN_M = 4.0        # the foundation extends this far beyond the downhill toe [m]
+BASE_MARGIN_UPHILL_M = 12.0  # ... and this far uphill: a rebounding block lands and comes to rest [m]
 
 # bond roles (what a bond represents)
 ROLE_SOIL, ROLE_GEOGRID, ROLE_FACING, ROLE_ANCHOR = 0, 1, 2, 3
@@ -139,10 +140,10 @@ def add_foundation(model: Model, base_width_m: float, r_m: float) -> np.ndarray:
     under them. A flat frictional wall would let the bottom disks (and the base geogrid) roll on
     it like bearings; the seed's FEM model bonded the base layer rigidly to its support, and the
     fill's cohesion bonds here reach the foundation disks too."""
-    x = np.arange(-BASE_MARGIN_M, base_width_m + BASE_MARGIN_M, 2.0 * r_m)
+    x = np.arange(-BASE_MARGIN_UPHILL_M, base_width_m + BASE_MARGIN_M, 2.0 * r_m)
     idx = model.add_disks(x, np.full(len(x), -r_m), np.full(len(x), r_m), 2000.0, "soil", st.GROUP_OTHER,
                           fixed=True)
-    model.add_wall((-BASE_MARGIN_M, -2.0 * r_m), (base_width_m + BASE_MARGIN_M, -2.0 * r_m), "wall")
+    model.add_wall((-BASE_MARGIN_UPHILL_M, -2.0 * r_m), (base_width_m + BASE_MARGIN_M, -2.0 * r_m), "wall")
     return idx
 
 

@@ -60,8 +60,9 @@ def _earlier_impact(built: Built, case: CaseSpec, sblock, member_r: float) -> No
     settle(model, 0.1, ratio=1e-3)
 
 
-def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
-    """Simulate `case`. `progress(fraction, text)` is called as the run goes."""
+def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: bool = False) -> ImpactRun:
+    """Simulate `case`. `progress(fraction, text)` is called as the run goes; `region_ledger`
+    samples where the energy goes (impact/ledger_regions.py) into `outputs['region_ledger']`."""
     t0 = time.perf_counter()
     mats = materials or load_materials(case.embankment.materials)
     # the model is the case's material set before its effects: the effects are in the case's spec
@@ -151,6 +152,27 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
                 return True
         return False
 
+    regional = None
+    if region_ledger:
+        from embank_design.impact import ledger_regions as lr  # noqa: PLC0415 (diagnostic path)
+
+        bxy = np.c_[0.5 * (d.x[model.bonds.i] + d.x[model.bonds.j]), 0.5 * (d.y[model.bonds.i] + d.y[model.bonds.j])]
+        reg_disk = lr.region_of(d.x[:n_material], d.y[:n_material], g, case.impact_height_m, sblock.size_m)
+        reg_bond = lr.region_of(bxy[:, 0], bxy[:, 1], g, case.impact_height_m, sblock.size_m)
+        regional = lr.RegionLedger(model, reg_disk, np.nonzero(built.bond_role == ROLE_GEOGRID)[0])
+        phase_marked = [False]
+        plain_record = record
+
+        def record(m) -> None:  # noqa: F811 (the recorder with the regional sampling)
+            plain_record(m)
+            t = m.time_s - t_start
+            regional.sample(m, t)
+            c = m.clumps
+            v_n = c.vx[clump] * n_in[0] + c.vy[clump] * n_in[1]
+            if not phase_marked[0] and t > 0.002 and v_n <= 0.05 * sblock.velocity_m_s:
+                regional.mark_phase("penetration")
+                phase_marked[0] = True
+
     record(model)
     model.run(time_s=case.max_time_s, chunk=RECORD_EVERY, on_chunk=record, until=at_rest)
 
@@ -216,6 +238,12 @@ def run_impact(case: CaseSpec, progress=None, materials=None) -> ImpactRun:
         "solver_version": SOLVER_VERSION,
         "spec_hash": spec_hash(case),
     }
+    if regional is not None:
+        from embank_design.embankment.builder import ROLE_NAMES  # noqa: PLC0415
+
+        out["region_ledger"] = regional.summary(e_in, built.bond_role, reg_bond, ROLE_NAMES)
+        out["region_ledger"]["global_viscous"] = e["viscous_damping"] / e_in
+        out["region_ledger"]["global_friction"] = (e["friction"]) / e_in
     bb = np.nonzero(newly)[0]
     broken_xy = np.c_[0.5 * (d.x[model.bonds.i[bb]] + d.x[model.bonds.j[bb]]),
                       0.5 * (d.y[model.bonds.i[bb]] + d.y[model.bonds.j[bb]])]

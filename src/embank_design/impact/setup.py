@@ -29,6 +29,9 @@ def set_fill_stiffness(built: Built, mats: MaterialSet) -> None:
     model.set_pair("soil", "geogrid", mu=mats.soil_geogrid_mu)
     model.set_pair("soil", "soil", mu=mats.soil_mu, mu_r=mats.soil_rolling_mu)
     model.set_pair("soil", "facing", mu=mats.soil_mu)
+    # a block rolling on the fill or the ground meets the fill's rolling resistance (rockfall
+    # codes use a rolling friction of 0.3–0.6 on soil), so a rebounding block comes to rest
+    model.set_pair("soil", "block", mu_r=mats.soil_rolling_mu)
     b, d = model.bonds, model.disks
     soil = np.nonzero(built.bond_role == ROLE_SOIL)[0]
     t = model.mats

@@ -129,6 +129,16 @@ def _fill_changes(data: dict) -> dict:
     return out
 
 
+def structure_changes(calibration: dict) -> dict:
+    """Slice parameters a calibration record sets: only those of slice models that reached the
+    target (a failed calibration is recorded, never used)."""
+    changes = {}
+    for name, fit in calibration.get("slice_models", {}).items():
+        if fit.get("reached") and name in ("B", "C"):
+            changes["slice_kappa" if name == "B" else "slice_psi"] = float(fit["parameter"])
+    return changes
+
+
 def default_set() -> tuple[MaterialSet, dict]:
     """The default set and its status: seed Table 1, with the element-calibrated fill if
     fill.json ships, with the calibrated slice parameters if calibration.json ships (only the
@@ -146,11 +156,7 @@ def default_set() -> tuple[MaterialSet, dict]:
     c = calibration_file()
     if c is not None:
         data = json.loads(c.read_text())
-        changes = {}
-        for name, fit in data.get("slice_models", {}).items():
-            if fit.get("reached") and name in ("B", "C"):
-                changes["slice_kappa" if name == "B" else "slice_psi"] = float(fit["parameter"])
-        mats = mats.with_(**changes, name="calibrated")
+        mats = mats.with_(**structure_changes(data), name="calibrated")
         status["structure"] = data.get("status", "?")
         status["default_slice_model"] = data.get("default_slice_model", "B")
     return mats, status

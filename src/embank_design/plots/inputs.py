@@ -224,8 +224,8 @@ def validation_pairs(doc: dict) -> pd.DataFrame:
     for r in rows:
         sim = r.get("simulated", r.get("simulated_m"))
         ref = r.get("reference", r.get("reference_m", r.get("observed", r.get("observed_m"))))
-        if sim is None or ref is None:
-            continue
+        if sim is None or ref is None or isinstance(sim, str) or isinstance(ref, str):
+            continue   # outcome rows (holds / collapsed) are not pairs of numbers
         out.append({"reference_id": str(r.get("test_id", r.get("reference_id", r.get("id", "")))),
                     "quantity": str(r.get("quantity", r.get("output", ""))),
                     "kind": str(r.get("kind", "")),

@@ -225,11 +225,16 @@ def _spread(values: list) -> dict:
 
 
 def write_calibration(record: dict, data_dir: Path, package_copy: bool = True) -> list[Path]:
-    """Write data/calibration/calibration.json and (by default) the packaged copy."""
+    """Write data/calibration/calibration.json and (by default) the packaged copy — the packaged
+    copy only when some slice model reached the target: a failed calibration is recorded in
+    data/, never shipped as the default (an old packaged copy is removed)."""
     from embank_design.design.basis import write_laws  # the same atomic JSON writer
 
     paths = [Path(data_dir) / "calibration" / "calibration.json"]
-    if package_copy:
-        paths.append(Path(__file__).resolve().parents[1] / "basis" / "calibration.json")
+    packaged = Path(__file__).resolve().parents[1] / "basis" / "calibration.json"
+    if package_copy and any(f.get("reached") for f in record.get("slice_models", {}).values()):
+        paths.append(packaged)
+    elif package_copy:
+        packaged.unlink(missing_ok=True)
     text = json.loads(json.dumps(record, default=float))
     return write_laws(text, paths)

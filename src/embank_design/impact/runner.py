@@ -60,9 +60,12 @@ def _earlier_impact(built: Built, case: CaseSpec, sblock, member_r: float) -> No
     settle(model, 0.1, ratio=1e-3)
 
 
-def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: bool = False) -> ImpactRun:
+def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: bool = False,
+               snapshot_times: tuple[float, ...] = ()) -> ImpactRun:
     """Simulate `case`. `progress(fraction, text)` is called as the run goes; `region_ledger`
-    samples where the energy goes (impact/ledger_regions.py) into `outputs['region_ledger']`."""
+    samples where the energy goes (impact/ledger_regions.py) into `outputs['region_ledger']`;
+    `snapshot_times` [s] keeps the material's positions and intact-bond flags at those impact
+    times in `history['snapshots']` (a list of (t, xy, broken))."""
     t0 = time.perf_counter()
     mats = materials or load_materials(case.embankment.materials)
     # the model is the case's material set before its effects: the effects are in the case's spec
@@ -151,6 +154,18 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
                 settled[0] = True
                 return True
         return False
+
+    snaps, snap_times = [], sorted(snapshot_times)
+    if snap_times:
+        keep_record = record
+
+        def record(m) -> None:  # noqa: F811 (the recorder with snapshots)
+            keep_record(m)
+            t = m.time_s - t_start
+            while snap_times and t >= snap_times[0]:
+                snap_times.pop(0)
+                snaps.append((t, np.c_[m.disks.x[:n_material], m.disks.y[:n_material]].copy(),
+                              m.bonds.broken.copy()))
 
     regional = None
     if region_ledger:
@@ -250,7 +265,9 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     after["group"] = d.group[mat_idx].copy()
     after["block_xy"] = np.c_[d.x[members], d.y[members]].copy()
     after["block_r"] = member_r
-    return ImpactRun(case, built, out, before, after, {k: np.asarray(v) for k, v in hist.items()}, broken_xy)
+    history = {k: np.asarray(v) for k, v in hist.items()}
+    history["snapshots"] = snaps
+    return ImpactRun(case, built, out, before, after, history, broken_xy)
 
 
 def _peak_depth(hist: dict, t_end_s: float) -> float:

@@ -244,8 +244,8 @@ def calibrate_fill_command(
     seed: Annotated[int, typer.Option(help="Packing seed of the samples")] = 0,
     data_dir: Annotated[Optional[str], typer.Option(help="Data folder (default: the repository's data/)")] = None,
     package_copy: Annotated[bool, typer.Option(help="Also make it the packaged fill set")] = True,
-    width: Annotated[float, typer.Option(min=0.1, max=20.0, help="Biaxial sample width [m]")] = 1.0,
-    height: Annotated[float, typer.Option(min=0.1, max=40.0, help="Biaxial sample height [m]")] = 2.0,
+    width: Annotated[float, typer.Option(min=0.1, max=20.0, help="Biaxial sample width [m]")] = 2.0,
+    height: Annotated[float, typer.Option(min=0.1, max=40.0, help="Biaxial sample height [m]")] = 4.0,
     fit: Annotated[bool, typer.Option(help="Fit the micro-parameters (else: run the tests on the start set)")] = True,
 ) -> None:
     """Fit the fill micro-parameters on element tests: biaxial at 20/50/100 kPa, direct shear on a
@@ -262,6 +262,32 @@ def calibrate_fill_command(
     for p in calibrate_fill(resolution, seed, resolve_data(data_dir), package_copy,
                             log=lambda m: typer.echo(m, err=True), width_m=width, height_m=height, fit=fit):
         typer.echo(f"wrote {p}")
+
+
+@calibrate_app.command("diagnose")
+def calibrate_diagnose_command(
+    slice_model: Annotated[str, typer.Option(help="Slice model: B or C")] = "B",
+    parameter: Annotated[Optional[float], typer.Option(help="kappa (B) or psi (C); default: the prior")] = None,
+    resolution: Annotated[str, typer.Option(help="Disk-size preset")] = "campaign",
+    seed: Annotated[int, typer.Option(help="Packing seed")] = 0,
+    out: Annotated[str, typer.Option(help="Output folder")] = "data/calibration/diagnosis",
+) -> None:
+    """Where the energy of the MEANO-1 impact goes and what breaks first (regional ledger, snapshots)."""
+    from embank_design.config import RESOLUTIONS, SLICE_MODELS, SpecError, check_slice
+
+    if resolution not in RESOLUTIONS:
+        fail(f"resolution={resolution!r} is not one of {', '.join(RESOLUTIONS)}")
+    try:
+        check_slice(slice_model, parameter)
+    except SpecError as e:
+        fail(str(e))
+    from pathlib import Path
+
+    from embank_design.calibration.diagnosis import diagnose_case
+
+    p = parameter if parameter is not None else SLICE_MODELS[slice_model][2]
+    for path in diagnose_case(slice_model, p, Path(out), resolution, seed, log=lambda m: typer.echo(m, err=True)):
+        typer.echo(f"wrote {path}")
 
 
 @app.command("validate")

@@ -26,11 +26,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from embank_design.calibration.element_biaxial import MAX_AXIAL_STRAIN, SERVO_TOL
+from embank_design.calibration.element_biaxial import LOADING_INTEGRAL, LOADING_RELAX, MAX_AXIAL_STRAIN, SERVO_TOL
 from embank_design.calibration.element_fit import (CONFINEMENTS_KPA, INTERFACE_STRESSES_KPA, TARGET_MU_INTERFACE,
                                                    envelope, fit_fill, fit_interface, run_biaxials)
-from embank_design.calibration.element_interface import apparent_friction, chain_tension, direct_shear
-from embank_design.calibration.element_sample import COMPACTION_STRESS_PA, SHEAR_DAMPING
+from embank_design.calibration.element_interface import (BOX_M, SHEAR_SPEED_M_S, chain_tension, direct_shear,
+                                                         residual, shear_summary)
+from embank_design.calibration.element_sample import CHUNK, COMPACTION_STRESS_PA, SHEAR_DAMPING
 from embank_design.config import check_range
 from embank_design.embankment import compaction
 from embank_design.embankment.materials import SEED_TABLE1, MaterialSet
@@ -38,9 +39,14 @@ from embank_design.embankment.resolution import preset
 
 G = 9.81
 TARGET_UNIT_WEIGHT_KN_M3 = 19.75     # middle of the seed's 19–20.5 kN/m³
-# starting point of the fit (soil_mu: the seed's tan 35°, held; ks/kn held, no target constrains it)
-START = dict(soil_kn_N_m=1.0e8, soil_ks_N_m=0.5e8, soil_rolling_mu=0.3, bond_strength_scale=1.5,
-             soil_density_kg_m3=2350.0)
+FINAL_SEEDS = 3                      # packings of the final biaxial tests (scatter reported)
+# the embankment's fill porosity (builder.porosity of the campaign Meano section, plate-compacted
+# lifts) when no section is built here; the unit weight is set on it, not on the samples'
+EMBANKMENT_POROSITY = 0.185
+# starting point of the fit (soil_mu: the seed's tan 35°, fitted; ks/kn = 0.5 held, no target
+# constrains it; rolling resistance held; the rest from trial runs on 2 × 4 m samples)
+START = dict(soil_kn_N_m=1.137e8, soil_ks_N_m=0.5685e8, soil_rolling_mu=0.15, bond_strength_scale=2.5,
+             soil_geogrid_mu=0.27, soil_density_kg_m3=2350.0)
 FITTED_FIELDS = ("soil_density_kg_m3", "soil_kn_N_m", "soil_ks_N_m", "soil_mu", "soil_rolling_mu",
                  "soil_cohesion_Pa", "bond_strength_scale", "soil_geogrid_mu")
 
@@ -53,10 +59,31 @@ def _band(value: float, lo: float, hi: float) -> dict:
     return {"value": value, "range": [lo, hi], "pass": bool(lo <= value <= hi)}
 
 
+def _scatter(values) -> dict:
+    v = np.asarray(values, float)
+    return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
+            "min": float(v.min()), "max": float(v.max()), "per_seed": [float(x) for x in v]}
+
+
+def embankment_porosity(mats: MaterialSet, resolution: str, seed: int, log) -> float:
+    """builder.porosity of a built default (Meano) section at `resolution` [-]."""
+    from embank_design.config import EmbankmentSpec
+    from embank_design.embankment.builder import build_embankment, porosity
+
+    spec = EmbankmentSpec(resolution=resolution)
+    built = build_embankment(spec, seed, mats)
+    n = float(porosity(built.model, spec))
+    log(f"  built {resolution} Meano section: porosity {n:.3f}")
+    return n
+
+
 def calibrate_fill(resolution: str, seed: int, data_dir: Path, package_copy: bool, log,
-                   width_m: float = 1.0, height_m: float = 2.0, fit: bool = True,
-                   shear_box_m: tuple[float, float] = (1.0, 0.4), charts_dir: Path | None = None) -> list[Path]:
-    """Run (and fit) the element tests; write fill.json, curves, chart. Returns the paths written."""
+                   width_m: float = 2.0, height_m: float = 4.0, fit: bool = True,
+                   shear_box_m: tuple[float, float] = BOX_M, charts_dir: Path | None = None,
+                   build_section: bool = True) -> list[Path]:
+    """Run (and fit) the element tests; write fill.json, curves, chart. Returns the paths written.
+    With `build_section` a Meano section is built with the fitted set to measure the
+    embankment's porosity, which sets the grain density (else EMBANKMENT_POROSITY)."""
     check_range("sample width_m", width_m, 0.1, 20.0, "m")
     check_range("sample height_m", height_m, 0.1, 40.0, "m")
     t0 = time.perf_counter()
@@ -70,38 +97,51 @@ def calibrate_fill(resolution: str, seed: int, data_dir: Path, package_copy: boo
     if fit:
         mats = fit_fill(mats, res, width_m, height_m, seed, log)
         mats = fit_interface(mats, res, *shear_box_m, seed, log)
-    log("final biaxial tests")
-    tests = run_biaxials(mats, res, width_m, height_m, seed)
-    n = float(np.mean([t.porosity for t in tests]))
-    mats = mats.with_(soil_density_kg_m3=compaction.grain_density(TARGET_UNIT_WEIGHT_KN_M3 * 1e3, n, G))
-    phi, c = envelope(tests)
-    for t in tests:
-        log(f"  sigma3={t.sigma3_kPa:g} kPa: q_peak={t.peak_q_kPa:.1f} kPa, E50={t.E50_MPa:.1f} MPa, n={t.porosity:.3f}, "
-            f"sigma3 rms error {t.sigma3_rms_error:.3f}")
-    log(f"  phi={phi:.2f}°, c={c:.2f} kPa")
+    log(f"final biaxial tests, seeds {seed}..{seed + FINAL_SEEDS - 1}")
+    runs = [run_biaxials(mats, res, width_m, height_m, seed + k) for k in range(FINAL_SEEDS)]
+    tests = runs[0]
+    envs = [envelope(r) for r in runs]
+    phi, c = float(np.mean([e[0] for e in envs])), float(np.mean([e[1] for e in envs]))
+    n = float(np.mean([t.porosity for r in runs for t in r]))
+    n_emb = embankment_porosity(mats, resolution, seed, log) if build_section else EMBANKMENT_POROSITY
+    mats = mats.with_(soil_density_kg_m3=compaction.grain_density(TARGET_UNIT_WEIGHT_KN_M3 * 1e3, n_emb, G))
+    for r in runs:
+        for t in r:
+            log(f"  sigma3={t.sigma3_kPa:g} kPa: q_peak={t.peak_q_kPa:.1f} kPa, E50={t.E50_MPa:.1f} MPa, "
+                f"n={t.porosity:.3f}, sigma3 rms error {t.sigma3_rms_error:.3f}")
+    log(f"  phi={phi:.2f}°, c={c:.2f} kPa (per seed {[(round(a, 2), round(b, 2)) for a, b in envs]})")
     log("direct shear on a geogrid chain")
     shear = {s: direct_shear(mats, res, s, *shear_box_m, np.random.default_rng(seed)) for s in INTERFACE_STRESSES_KPA}
-    mu_app = {s: apparent_friction(cv) for s, cv in shear.items()}
-    log(f"  apparent friction {mu_app}")
+    shear_sum = shear_summary(shear)
+    mu_app = {s: v["apparent_friction"] for s, v in shear_sum["per_normal_stress"].items()}
+    log(f"  residual friction {shear_sum['residual_friction']:.3f}, adhesion {shear_sum['residual_adhesion_kPa']:.2f} "
+        f"kPa; peak friction {shear_sum['peak_friction']:.3f}, adhesion {shear_sum['peak_adhesion_kPa']:.2f} kPa")
     tension = chain_tension(mats, res)
     log(f"  chain: {tension['strength_kN_m']:.1f} kN/m at {100 * tension['strain_at_rupture']:.1f} %")
 
-    t50 = tests[CONFINEMENTS_KPA.index(50.0)]
-    nu = t50.poisson
-    e50 = {f"{t.sigma3_kPa:g}": t.E50_MPa for t in tests}
-    unit_weight = mats.soil_density_kg_m3 * G * (1.0 - n) / 1e3
-    G_MPa = t50.E50_MPa / (2.0 * (1.0 + nu))
-    mu_mean = float(np.mean(list(mu_app.values())))
+    i50 = CONFINEMENTS_KPA.index(50.0)
+    e50_seeds = {f"{s3:g}": _scatter([r[k].E50_MPa for r in runs]) for k, s3 in enumerate(CONFINEMENTS_KPA)}
+    e50 = {k: v["mean"] for k, v in e50_seeds.items()}
+    nu = float(np.mean([r[i50].poisson for r in runs]))
+    E50_50 = e50["50"]
+    unit_weight = mats.soil_density_kg_m3 * G * (1.0 - n_emb) / 1e3
+    G_MPa = E50_50 / (2.0 * (1.0 + nu))
+    mu_mean = shear_sum["residual_friction"]
     macro = {"phi_deg": phi, "c_kPa": c, "E50_MPa": e50, "nu": nu, "G_MPa": G_MPa,
-             "K0": 1.0 - math.sin(math.radians(phi)), "unit_weight_kN_m3": unit_weight, "porosity": n,
-             "peaks": [t.summary() for t in tests]}
+             "K0": 1.0 - math.sin(math.radians(phi)), "unit_weight_kN_m3": unit_weight,
+             "porosity_sample": n, "porosity_embankment": n_emb,
+             "sample_unit_weight_kN_m3": mats.soil_density_kg_m3 * G * (1.0 - n) / 1e3,
+             "seed_scatter": {"phi_deg": _scatter([e[0] for e in envs]), "c_kPa": _scatter([e[1] for e in envs]),
+                              "E50_MPa": e50_seeds, "nu": _scatter([r[i50].poisson for r in runs])},
+             "peaks": [t.summary() | {"seed": seed + k} for k, r in enumerate(runs) for t in r]}
     targets = {"phi_deg": _band(phi, 34.0, 36.0), "c_kPa": _band(c, 8.0, 12.0),
-               "E50_50kPa_MPa": _band(t50.E50_MPa, 30.0, 100.0),
-               "unit_weight_kN_m3": _band(unit_weight, 19.0, 20.5), "porosity": _band(n, 0.0, 0.18),
+               "E50_50kPa_MPa": _band(E50_50, 30.0, 100.0),
+               "unit_weight_kN_m3": _band(unit_weight, 19.0, 20.5), "porosity_sample": _band(n, 0.0, 0.18),
+               "porosity_embankment": _band(n_emb, 0.0, 0.18),
                "interface_friction": _band(mu_mean, TARGET_MU_INTERFACE - 0.03, TARGET_MU_INTERFACE + 0.03),
                "geogrid_strength_kN_m": _band(tension["strength_kN_m"], 47.5, 52.5),
                "geogrid_rupture_strain": _band(tension["strain_at_rupture"], 0.10, 0.12),
-               "sigma3_servo_rms": _band(max(t.sigma3_rms_error for t in tests), 0.0, SERVO_TOL * 2)}
+               "sigma3_servo_rms": _band(max(t.sigma3_rms_error for r in runs for t in r), 0.0, SERVO_TOL)}
     failed = [k for k, v in targets.items() if not v["pass"]]
     materials = {k: getattr(mats, k) for k in FITTED_FIELDS}
     materials.update(soil_unit_weight_N_m3=unit_weight * 1e3, fill_phi_deg=phi, fill_cohesion_Pa=c * 1e3,
@@ -115,12 +155,18 @@ def calibrate_fill(resolution: str, seed: int, data_dir: Path, package_copy: boo
         "materials": materials,
         "macro": macro,
         "targets": targets,
-        "interface": {"apparent_friction": mu_mean, "per_normal_stress": {f"{s:g}": v for s, v in mu_app.items()},
-                      "measured_normal_stress_kPa": {f"{s:g}": float(cv.sigma_n_kPa.mean()) for s, cv in shear.items()},
-                      "contact_friction_soil_geogrid_mu": mats.soil_geogrid_mu, "box_m": list(shear_box_m)},
+        "interface": {"apparent_friction": mu_mean, "apparent_friction_per_normal_stress": mu_app,
+                      **shear_sum, "contact_friction_soil_geogrid_mu": mats.soil_geogrid_mu,
+                      "box_m": list(shear_box_m), "shear_speed_m_s": SHEAR_SPEED_M_S,
+                      "shear_inertial_number": {f"{s:g}": SHEAR_SPEED_M_S / 5.0 * math.sqrt(
+                          mats.soil_density_kg_m3 / (s * 1e3)) for s in INTERFACE_STRESSES_KPA},
+                      "method": "rigid top platen (clump) under a constant normal force; chain floor moved at "
+                                "constant speed; builder's cohesion bonds fill–fill and fill–geogrid; residual = "
+                                "mean over the last chain pitch of travel; envelopes tau = a + sigma_n·slope"},
         "geogrid_tension": {"strength_kN_m": tension["strength_kN_m"], "strain_at_rupture": tension["strain_at_rupture"]},
         "provenance": {
-            "resolution": resolution, "seed": seed, "sample_m": [width_m, height_m],
+            "resolution": resolution, "seed": seed, "seeds": [seed + k for k in range(FINAL_SEEDS)],
+            "sample_m": [width_m, height_m],
             "n_disks": tests[0].info["n_disks"],
             "inertial_numbers": {f"{t.sigma3_kPa:g}": t.inertial_number for t in tests},
             "strain_rates_1_s": {f"{t.sigma3_kPa:g}": t.strain_rate_1_s for t in tests},
@@ -130,8 +176,12 @@ def calibrate_fill(resolution: str, seed: int, data_dir: Path, package_copy: boo
             "compaction": f"frictionless grains (embankment/compaction.py) servo-compacted to "
                           f"{COMPACTION_STRESS_PA / 1e3:g} kPa, then friction restored and brought to sigma3; "
                           "cohesion bonds formed at sigma3 at the final stiffness (d0 = max(distance, ri + rj))",
-            "unit_weight": "grain density set from the measured porosity: rho_s = gamma/(g·(1 − n)), gamma = "
-                           f"{TARGET_UNIT_WEIGHT_KN_M3} kN/m³",
+            "unit_weight": "grain density set from the embankment's porosity (builder.porosity of a built "
+                           f"{'' if build_section else 'assumed '}campaign Meano section, n = {n_emb:.3f}): "
+                           "rho_s = gamma/(g·(1 − n)), gamma = "
+                           f"{TARGET_UNIT_WEIGHT_KN_M3} kN/m³; the samples (n = {n:.3f}) are denser",
+            "servo": f"side walls moved together from their mean stress, PI control (gain {LOADING_RELAX}, integral "
+                     f"{LOADING_INTEGRAL}) every {CHUNK} steps, stresses averaged over 5 instants per update",
             "E50_source": __doc__.split("E50 target")[1].strip().split("\n\n")[0],
             "fitted": fit, "material_hash": _hash(materials),
             "wall_time_s": time.perf_counter() - t0,
@@ -161,7 +211,8 @@ def calibrate_fill(resolution: str, seed: int, data_dir: Path, package_copy: boo
 
     peaks = pd.DataFrame([{"sigma3_kPa": t.sigma3_kPa, "peak_sigma1_kPa": t.peak_sigma1_kPa} for t in tests])
     fig = plot_element_tests(curves.rename(columns={"sigma3_kPa": "sigma3_meas_kPa"}).rename(
-        columns={"sigma3_target_kPa": "sigma3_kPa"}), peaks, phi, c, sh, tension["curve"])
+        columns={"sigma3_target_kPa": "sigma3_kPa"}), peaks, phi, c, sh, tension["curve"], shear_sum,
+        float(residual(next(iter(shear.values()))).displacement_m.min()))
     numbers = {"macro": {k: v for k, v in macro.items() if k != "peaks"}, "peaks": peaks.to_dict("records"),
                "interface": doc["interface"], "geogrid_tension": doc["geogrid_tension"]}
     paths += save_chart(fig, numbers, charts_dir, "element_tests")

@@ -33,10 +33,13 @@ from embank_design.embankment.resolution import Resolution
 INERTIAL_NUMBER = 5e-4     # target inertial number of the loading [-]
 MAX_AXIAL_STRAIN = 0.08
 RECORD_EVERY = 10          # chunks per recorded point
-LOADING_RELAX = 0.15        # servo gain while loading: the failing sample is soft and dilates fast [-]
+LOADING_RELAX = 0.15       # servo gain while loading [-]: 0.3 and above oscillate (walls lose and
+                           # regain contact, and the rectified stress reads ~10–30 % high)
 LOADING_INTEGRAL = 0.1     # integral gain (fraction of the proportional step accumulated per update): a
                            # dilating sample needs the side walls to move steadily, which a proportional
                            # servo only does with a standing error (it was ~15 % at 20 kPa) [-]
+STOP_STRAIN = 0.03         # stop_after_peak: axial strain past the peak before stopping [-]
+STOP_DROP = 0.7            # stop_after_peak: and q below this fraction of the peak [-]
 SERVO_TOL = 0.05           # sigma3 held within this fraction (rms over the test) [-]
 
 
@@ -140,7 +143,9 @@ def biaxial(mats: MaterialSet, res: Resolution, sigma3_kPa: float, width_m: floa
             q_peak, ea_peak = q, ea
         if ea >= max_axial_strain:
             break
-        if stop_after_peak and ea > ea_peak + 0.02 and q < 0.85 * q_peak:
+        # stop only on clear softening: q of these samples saws by ~15–20 % (force-chain
+        # collapses) while still hardening, and a stop at the first drop read phi ~10° low
+        if stop_after_peak and ea > ea_peak + STOP_STRAIN and q < STOP_DROP * q_peak:
             break
     curve = pd.DataFrame(rows, columns=["axial_strain", "lateral_strain", "volumetric_strain", "sigma1_kPa",
                                         "sigma3_kPa", "q_kPa"])

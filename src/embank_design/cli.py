@@ -209,7 +209,8 @@ def calibrate_command(
     seeds: Annotated[str, typer.Option(help="Packing seeds, comma-separated")] = "0,1,2",
     resolution: Annotated[str, typer.Option(help="Disk-size preset: tiny, campaign, paper")] = "campaign",
     slice_models: Annotated[str, typer.Option(help="Slice models to fit, comma-separated (B, C)")] = "B,C",
-    max_evals: Annotated[int, typer.Option(min=2, max=40, help="Evaluations per slice model")] = 8,
+    max_evals: Annotated[int, typer.Option(min=2, max=40, help="Evaluations per slice model")] = 6,
+    workers: Annotated[int, typer.Option(min=1, max=64, help="Parallel processes")] = 2,
     data_dir: Annotated[Optional[str], typer.Option(help="Data folder (default: the repository's data/)")] = None,
     package_copy: Annotated[bool, typer.Option(help="Also make it the packaged default set")] = True,
 ) -> None:
@@ -231,7 +232,8 @@ def calibrate_command(
     from embank_design.calibration.calibrate import calibrate, write_calibration
     from embank_design.campaign.paths import data_dir as resolve_data
 
-    rec = calibrate(seed_list, resolution, models, max_evals=max_evals, log=lambda m: typer.echo(m, err=True))
+    rec = calibrate(seed_list, resolution, models, max_evals=max_evals, workers=workers,
+                    log=lambda m: typer.echo(m, err=True))
     for p in write_calibration(rec, resolve_data(data_dir), package_copy):
         typer.echo(f"wrote {p}")
     for name, fit in rec["slice_models"].items():

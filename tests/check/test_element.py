@@ -1,6 +1,6 @@
 """Element tests of the fill: servo, friction angle, interface, determinism, inputs.
 
-Small samples at campaign resolution (1 × 2 m, ~135 disks, a few seconds per biaxial) and tiny
+Small samples at campaign resolution (1 × 2 m, ~250 disks, a few seconds per biaxial) and tiny
 ones for the servo; the tolerances are set by the seed scatter of such samples (see each
 comment); the full 2 × 4 m, 3-seed values are in data/calibration/element/fill.json.
 """

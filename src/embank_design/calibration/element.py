@@ -31,7 +31,7 @@ from embank_design.calibration.element_fit import (CONFINEMENTS_KPA, INTERFACE_S
                                                    envelope, fit_fill, fit_interface, run_biaxials)
 from embank_design.calibration.element_interface import (BOX_M, SHEAR_SPEED_M_S, chain_tension, direct_shear,
                                                          residual, shear_summary)
-from embank_design.calibration.element_sample import CHUNK, COMPACTION_STRESS_PA, SHEAR_DAMPING
+from embank_design.calibration.element_sample import CHUNK, COMPACTION_STRESS_PA, LIFT_M, SHEAR_DAMPING
 from embank_design.config import check_range
 from embank_design.embankment import compaction
 from embank_design.embankment.materials import SEED_TABLE1, MaterialSet
@@ -43,9 +43,11 @@ FINAL_SEEDS = 3                      # packings of the final biaxial tests (scat
 # the embankment's fill porosity (builder.porosity of the campaign Meano section, plate-compacted
 # lifts) when no section is built here; the unit weight is set on it, not on the samples'
 EMBANKMENT_POROSITY = 0.185
-# starting point of the fit (soil_mu: the seed's tan 35°, fitted; ks/kn = 0.5 held, no target
-# constrains it; rolling resistance held; the rest from trial runs on 2 × 4 m samples)
-START = dict(soil_kn_N_m=1.137e8, soil_ks_N_m=0.5685e8, soil_rolling_mu=0.15, bond_strength_scale=2.5,
+# starting point of the fit: the best point of the soil_mu × rolling-resistance scan on lift-compacted
+# 2 × 4 m samples (data/calibration/element/scan_mu_rolling.csv: phi 43–47° everywhere, lowest
+# at soil_mu 0.5, no rolling resistance); ks/kn = 0.5 held, no target constrains it; rolling
+# resistance held; bond scale and kn from the provisional set
+START = dict(soil_mu=0.5, soil_kn_N_m=1.137e8, soil_ks_N_m=0.5685e8, soil_rolling_mu=0.0, bond_strength_scale=1.5,
              soil_geogrid_mu=0.27, soil_density_kg_m3=2350.0)
 FITTED_FIELDS = ("soil_density_kg_m3", "soil_kn_N_m", "soil_ks_N_m", "soil_mu", "soil_rolling_mu",
                  "soil_cohesion_Pa", "bond_strength_scale", "soil_geogrid_mu")
@@ -173,9 +175,12 @@ def calibrate_fill(resolution: str, seed: int, data_dir: Path, package_copy: boo
             "max_axial_strain": MAX_AXIAL_STRAIN,
             "damping": f"local (Cundall) damping {SHEAR_DAMPING} while loading, {compaction.COMPACTION_DAMPING} "
                        "while compacting; no viscous contact damping; gravity off",
-            "compaction": f"frictionless grains (embankment/compaction.py) servo-compacted to "
-                          f"{COMPACTION_STRESS_PA / 1e3:g} kPa, then friction restored and brought to sigma3; "
-                          "cohesion bonds formed at sigma3 at the final stiffness (d0 = max(distance, ri + rj))",
+            "compaction": "as the builder's lifts (element_sample.compact_in_lifts): lifts of "
+                          f"{LIFT_M:g} m settled under gravity and plate-compacted at {COMPACTION_STRESS_PA / 1e3:g} kPa "
+                          "between fixed side walls, frictionless grains (and plate), compaction damping; trimmed "
+                          "to the sample height, gravity off, friction restored and brought to sigma3 by the "
+                          "servo walls; cohesion bonds formed at sigma3 at the final stiffness "
+                          "(d0 = max(distance, ri + rj))",
             "unit_weight": "grain density set from the embankment's porosity (builder.porosity of a built "
                            f"{'' if build_section else 'assumed '}campaign Meano section, n = {n_emb:.3f}): "
                            "rho_s = gamma/(g·(1 − n)), gamma = "

@@ -1,9 +1,10 @@
 """Fit of the fill micro-parameters on the element tests (DESIGN §4.1): a few bounded 1D searches.
 
 Order (each search holds the others): contact friction soil_mu → friction angle phi; bond
-strength scale → cohesion c; soil_mu again (c and phi interact). Rolling resistance is held at
-0.15: on the 2 × 4 m samples phi moved only ~1° between mu_r 0.24 and 0.15 (42.5° at 0.15 with
-mu = 0.70), so it cannot bring phi to 35°. First of all contact stiffness kn (E50 ∝ kn) → E50
+strength scale → cohesion c; soil_mu again (c and phi interact), never below MIN_SOIL_MU.
+Rolling resistance is held at the start set's: on the lift-compacted 2 × 4 m samples phi stayed
+at 43–47° for soil_mu 0.5–0.7 and rolling resistance 0–0.24 (scan_mu_rolling.csv), so neither
+can bring phi to 35°. First of all contact stiffness kn (E50 ∝ kn) → E50
 at 50 kPa, only if outside 35–90 MPa; interface contact friction → residual apparent
 fill–geogrid friction. Each evaluation averages the envelopes of SEEDS packings (one packing's
 phi scatters by ~±1.5°, its c by ~±3 kPa). The values reported are the ones measured with the
@@ -24,6 +25,8 @@ from embank_design.embankment.resolution import Resolution
 CONFINEMENTS_KPA = (20.0, 50.0, 100.0)
 INTERFACE_STRESSES_KPA = (20.0, 50.0, 100.0)
 SEEDS = 2                  # packings averaged per fit evaluation (the final tests use 3)
+MIN_SOIL_MU = 0.4          # lowest contact friction searched: soil_mu is also the fill–facing friction,
+                           # a lower one would be unphysical there (only ~0.05 gave 35° on dense samples)
 TARGET_PHI_DEG, TARGET_C_KPA, TARGET_E50_MPA, TARGET_MU_INTERFACE = 35.0, 10.0, 50.0, 0.46 * 0.65
 
 
@@ -75,7 +78,7 @@ def fit_fill(mats: MaterialSet, res: Resolution, width_m: float, height_m: float
     def fit_phi(m: MaterialSet, x1: float, n: int) -> MaterialSet:
         log(f"contact friction for phi = {TARGET_PHI_DEG}°")
         mu = m.soil_mu
-        return m.with_(soil_mu=_secant(lambda x: mc(m.with_(soil_mu=x))[0], mu, x1, 0.05, 1.5,
+        return m.with_(soil_mu=_secant(lambda x: mc(m.with_(soil_mu=x))[0], mu, max(x1, MIN_SOIL_MU), MIN_SOIL_MU, 1.5,
                                        TARGET_PHI_DEG, n, log))
 
     # stiffness first, so that phi and c are fitted at the final kn (a run that halved kn after

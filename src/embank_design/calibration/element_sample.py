@@ -1,10 +1,15 @@
 """A fill sample in a box of four frictionless walls, with servo-controlled wall stresses.
 
-The sample is made as the embankment's lifts are (embankment/compaction.py): a loose lattice of
-the builder's disk sizes, compacted with frictionless grains — here by the walls, servo-driven
-to the confining stress — then given its friction and, at the final stiffness and stress, its
+The sample is made as the embankment's lifts are (builder.py's lift loop, embankment/compaction.py):
+between fixed side walls (the formwork), lifts of the builder's height (builder.LIFT layer
+thicknesses of the default section) of the builder's disk sizes are deposited on a loose lattice,
+settled under gravity (builder.settle, its lift settings) and compacted by a rigid plate pressed
+down at 100 kPa (compaction.plate_compact), all with frictionless grains and the compaction
+damping; then trimmed to the sample height, as a layer is to its top. Gravity is then switched off
+(an element test has uniform stress), the top wall placed on the sample, friction restored, and
+the sample brought to sigma3 by the servo walls; at the final stiffness and stress it gets its
 cohesion bonds (builder.add_cohesion_bonds; reference distance d0 = max(distance, ri + rj) so
-that no bond starts in tension). Gravity is off: an element test has uniform stress.
+that no bond starts in tension).
 
 Servo (PFC's wall servo, applied between chunks): a wall moves by
 Δx = relax·(σ_measured − σ_target)·L / k, with k the wall's contacts (n_c·k_n, n_c the disks
@@ -15,6 +20,7 @@ chunk.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +30,8 @@ from embank_design.dem import state as st
 from embank_design.dem.materials import Material
 from embank_design.dem.model import Model
 from embank_design.embankment import compaction
+from embank_design.config import GeometrySpec
+from embank_design.embankment import builder
 from embank_design.embankment.builder import add_cohesion_bonds
 from embank_design.embankment.materials import MaterialSet
 from embank_design.embankment.resolution import Resolution
@@ -32,9 +40,10 @@ BOTTOM, TOP, LEFT, RIGHT = 0, 1, 2, 3
 CHUNK = 50                 # steps between servo updates
 SERVO_RELAX = 0.05         # fraction of the stress error corrected per update [-]: small, as a
                            # wall move needs ~10 updates to cross the sample (wave transit + damping)
-COMPACTION_RELAX = 0.4     # the same while compacting frictionless grains (soft, step-capped)
-COMPACTION_STRESS_PA = 100e3   # frictionless compaction stress, before unloading to sigma3 [Pa]
-COMPACTION_STEP = 0.04     # largest wall step per chunk while compacting frictionless grains, in r_min [-]
+COMPACTION_STRESS_PA = compaction.PLATE_STRESS_PA   # the lifts' plate stress, before unloading to sigma3 [Pa]
+LIFT_M = builder.LIFT * GeometrySpec().layer_thickness_m   # deposited lift height, the builder's [m]
+MAX_LIFTS = 60
+G = 9.81
 SAMPLE_MODULUS = 0.3       # guess of the packing's modulus in units of kn per metre (servo gain only) [-]
 FINE_STEP = 0.02          # largest servo step once grains have friction, in r_min [-]
 SHEAR_DAMPING = 0.7        # local damping while loading (quasi-static, PFC's default) [-]
@@ -180,28 +189,85 @@ class Sample:
     consolidation_error: float
 
 
+def compact_in_lifts(model: Model, box: Box, mats: MaterialSet, res: Resolution, height_m: float,
+                     rng: np.random.Generator) -> dict:
+    """Fill the box up to `height_m` as the builder fills a layer: lifts of LIFT_M deposited on
+    the loose lattice, each settled under gravity and plate-compacted at COMPACTION_STRESS_PA
+    between the fixed side walls (frictionless grains, compaction damping); then trimmed to
+    height_m. The box's top wall must lie above the last lift. The plate is frictionless too
+    (the builder's has the fill's friction): the packing then depends on no friction, and
+    `packing` reuses it for every friction tried on a seed. Returns the number of lifts and the
+    plates' mean reached stress [Pa]."""
+    xl, xr, yb, _ = box.bounds
+    g0 = model.g
+    model.g = G
+    fill_top, plates = yb, []
+    with compaction.frictionless(model, mats.soil_mu, mats.soil_rolling_mu, partners=("wall",)):
+        for _lift in range(MAX_LIFTS):
+            x, y = compaction.lattice_points(lambda _y: (xl, xr), fill_top + 0.002, fill_top + LIFT_M,
+                                             res.soil_r_max_m, rng)
+            r = compaction.radii(len(x), res.soil_r_min_m, res.soil_r_max_m, rng)
+            model.add_disks(x, y, r, mats.soil_density_kg_m3, "soil", st.GROUP_SOIL)
+            builder.settle(model, builder.LIFT_SETTLE_S, ratio=2e-2, v_rest_m_s=0.05)
+            d = model.disks
+            plates.append(compaction.plate_compact(model, lambda _y: (xl, xr), float(np.max(d.y + d.r)),
+                                                   res.soil_r_min_m)["stress_Pa"])
+            d = model.disks
+            fill_top = float(np.percentile(d.y + d.r, 90))
+            if fill_top > yb + height_m:
+                break
+        d = model.disks
+        model.remove_disks(d.y + d.r > yb + height_m)
+    model.g = g0
+    return {"lifts": len(plates), "plate_stress_Pa": float(np.mean(plates))}
+
+
+_PACKINGS: dict = {}
+
+
+def _new_model(mats: MaterialSet, res: Resolution, width_m: float, height_m: float) -> tuple[Model, Box]:
+    model = Model(gravity_m_s2=0.0, skin_m=0.5 * res.soil_r_min_m)
+    fill_materials(model, mats)
+    # the lifts' compaction plate, as in the builder (its "wall" material)
+    model.add_material(Material("wall", mats.wall_kn_N_m, mats.wall_kn_N_m, mats.soil_mu))
+    return model, make_box(model, width_m, height_m + 2.0 * LIFT_M)
+
+
+def packing(mats: MaterialSet, res: Resolution, width_m: float, height_m: float,
+            rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Disk centres and radii of a compact_in_lifts packing [m]. It depends only on the
+    geometry, stiffness, density and the rng's state (frictionless grains), so it is computed
+    once per such key in a process and the rng is left as the compaction leaves it."""
+    state = json.dumps(rng.bit_generator.state, sort_keys=True, default=str)
+    key = (res, width_m, height_m, mats.soil_kn_N_m, mats.soil_ks_N_m, mats.wall_kn_N_m,
+           mats.soil_density_kg_m3, state)
+    if key not in _PACKINGS:
+        model, box = _new_model(mats, res, width_m, height_m)
+        compact_in_lifts(model, box, mats, res, height_m, rng)
+        d = model.disks
+        _PACKINGS[key] = (d.x.copy(), d.y.copy(), d.r.copy(), rng.bit_generator.state)
+    x, y, r, after = _PACKINGS[key]
+    rng.bit_generator.state = after
+    return x, y, r
+
+
 def make_sample(mats: MaterialSet, res: Resolution, width_m: float, height_m: float, sigma3_Pa: float,
                 rng: np.random.Generator, max_time_s: float | None = None) -> Sample:
-    """A compacted, bonded fill sample under isotropic stress sigma3 (gravity off). max_time_s
-    (default 1.5 s per metre of width + height: a wall closes at most COMPACTION_STEP·r_min per
-    chunk) bounds the compaction [s]."""
+    """A compacted (compact_in_lifts), bonded fill sample under isotropic stress sigma3 (gravity
+    off). max_time_s (default 1.5 s per metre of width + height) bounds the servo consolidation
+    to sigma3 (0.3 of it) and the re-consolidation after bonding (0.2) [s]."""
     check_range("sample width_m", width_m, 6.0 * res.soil_r_max_m, 20.0, "m")
     check_range("sample height_m", height_m, 6.0 * res.soil_r_max_m, 40.0, "m")
     check_range("confinement sigma3_Pa", sigma3_Pa, 0.0, 2.0e6, "Pa", low_open=True)
-    model = Model(gravity_m_s2=0.0, skin_m=0.5 * res.soil_r_min_m)
-    fill_materials(model, mats)
-    box = make_box(model, width_m, height_m)
-    x, y = compaction.lattice_points(lambda _y: (0.0, width_m), 0.0, height_m, res.soil_r_max_m, rng)
-    r = compaction.radii(len(x), res.soil_r_min_m, res.soil_r_max_m, rng)
+    x, y, r = packing(mats, res, width_m, height_m, rng)
+    model, box = _new_model(mats, res, width_m, height_m)
     model.add_disks(x, y, r, mats.soil_density_kg_m3, "soil", st.GROUP_SOIL)
+    w = model.walls
+    w.y0[box.walls[TOP]] = w.y1[box.walls[TOP]] = height_m      # the top wall onto the trimmed sample
+    model.set_phase(local_damping=SHEAR_DAMPING, dt_safety=compaction.COMPACTION_DT_SAFETY)
     iso = {k: sigma3_Pa for k in (BOTTOM, TOP, LEFT, RIGHT)}
     if max_time_s is None:
         max_time_s = 1.5 * (width_m + height_m)
-    step = COMPACTION_STEP * res.soil_r_min_m
-    with compaction.frictionless(model, mats.soil_mu, mats.soil_rolling_mu, partners=()):
-        consolidate(box, {k: COMPACTION_STRESS_PA for k in iso}, max_time_s, tol=0.02, max_step_m=step,
-                    ratio=1e-2, relax=COMPACTION_RELAX)
-    model.set_phase(local_damping=SHEAR_DAMPING, dt_safety=compaction.COMPACTION_DT_SAFETY)
     step = FINE_STEP * res.soil_r_min_m    # the frictional packing is stiff: small servo steps
     consolidate(box, iso, 0.3 * max_time_s, tol=0.01, max_step_m=step, ratio=1e-2)
     n = porosity(box)

@@ -53,30 +53,46 @@ BLOCK_NOTE = (f"MEANO-2/U1 block: {MEANO2_MASS_KG:.0f} kg at {MEANO2_SPEED_M_S:g
 
 
 def _case(shape, mass, energy_kJ, resolution, seed, slice_model, reinforced=True, impact_number=1, h=3.0,
-          density=None) -> CaseSpec:
+          density=None, parameter=None) -> CaseSpec:
     v = math.sqrt(2 * energy_kJ * 1e3 / mass)
     block = BlockSpec(mass_kg=mass, velocity_m_s=v, shape=shape,
                       **({"density_kg_m3": density} if density else {}))
     return CaseSpec(embankment=EmbankmentSpec(resolution=resolution, reinforced=reinforced), block=block,
-                    impact_height_m=h, seed=seed, impact_number=impact_number, slice_model=slice_model)
+                    impact_height_m=h, seed=seed, impact_number=impact_number, slice_model=slice_model,
+                    slice_parameter=parameter)
 
 
-def plan(resolution: str = "campaign", seed: int = 0, slice_model: str = "B", coarse: str = "tiny") -> dict:
-    """Named cases of the validation of one slice model (key → CaseSpec)."""
+def plan(resolution: str = "campaign", seed: int = 0, slice_model: str = "B", coarse: str = "tiny",
+         parameter: float | None = None) -> dict:
+    """Named cases of the validation of one slice model (key → CaseSpec); `parameter` None = the
+    calibrated value shipped with the material set."""
     from embank_design.calibration.calibrate import calibration_case
 
-    cases = {tid: _case(shape, m, e, resolution, seed, slice_model) for tid, shape, m, e, *_ in TABLE2}
-    cases["sph-8700-4000"] = _case("spherical", 8700.0, 4000.0, resolution, seed, slice_model)
+    kw = {"parameter": parameter}
+    cases = {tid: _case(shape, m, e, resolution, seed, slice_model, **kw) for tid, shape, m, e, *_ in TABLE2}
+    cases["sph-8700-4000"] = _case("spherical", 8700.0, 4000.0, resolution, seed, slice_model, **kw)
     for n in (1, 2):
         cases[f"MEANO-2-impact-{n}"] = _case("cubic", MEANO2_MASS_KG, 4200.0, resolution, seed, slice_model,
-                                             impact_number=n, density=MEANO_ROCK_KG_M3)
+                                             impact_number=n, density=MEANO_ROCK_KG_M3, **kw)
     cases["MEANO-U1"] = _case("cubic", MEANO2_MASS_KG, 4200.0, resolution, seed, slice_model, reinforced=False,
-                              density=MEANO_ROCK_KG_M3)
+                              density=MEANO_ROCK_KG_M3, **kw)
     cases["MEANO-1-field"] = _case("cubic", 5000.0, 0.5 * 5000.0 * 30.0**2 / 1e3, resolution, seed, slice_model,
-                                   density=MEANO_ROCK_KG_M3)
-    cases["calibration-fine"] = calibration_case(resolution, seed, slice_model)
-    cases["calibration-coarse"] = calibration_case(coarse, seed, slice_model)
+                                   density=MEANO_ROCK_KG_M3, **kw)
+    cases["calibration-fine"] = calibration_case(resolution, seed, slice_model, parameter)
+    cases["calibration-coarse"] = calibration_case(coarse, seed, slice_model, parameter)
     return cases
+
+
+def calibrated_parameters(data_dir) -> dict:
+    """{slice model: (parameter, reached)} from data/calibration/calibration.json: a model that did
+    not reach its target is validated at the best value its calibration found, and says so."""
+    from embank_design.campaign.paths import data_dir as resolve
+
+    p = Path(resolve(data_dir)) / "calibration" / "calibration.json"
+    if not p.is_file():
+        return {}
+    doc = json.loads(p.read_text())
+    return {m: (float(f["parameter"]), bool(f.get("reached"))) for m, f in doc.get("slice_models", {}).items()}
 
 
 def _rel(sim, ref):
@@ -203,10 +219,12 @@ def validate(resolution: str = "campaign", seed: int = 0, slice_models=("B", "C"
     With workers > 1 the cases go through the campaign runner (process pool) into
     campaigns/validation.csv (rows keyed by case and model hash), so a killed validation resumes."""
     reports = {}
+    fitted = calibrated_parameters(data_dir) if run_case is None else {}
     for sm in slice_models:
         if sm not in SLICE_MODELS:
             raise ValueError(f"slice_model={sm!r} is not one of {', '.join(SLICE_MODELS)}")
-        cases = plan(resolution, seed, sm, coarse)
+        param, reached = fitted.get(sm, (None, None))
+        cases = plan(resolution, seed, sm, coarse, None if reached else param)
         if run_case is None and workers > 1:
             from embank_design.campaign.runners import make_case_runner
 
@@ -221,6 +239,9 @@ def validate(resolution: str = "campaign", seed: int = 0, slice_models=("B", "C"
                     progress(n, len(cases), f"{sm}: {key}")
                 results[key] = run_case(case)
         reports[sm] = evaluate(results, resolution, sm, coarse)
+        reports[sm]["calibration"] = ("no structure calibration" if reached is None else
+                                      "calibrated (target reached)" if reached else
+                                      f"best value of a calibration that did NOT reach its target ({param:g})")
     default, why = choose_default(reports)
     rep = dict(reports[default])
     rep["default_slice_model"] = default

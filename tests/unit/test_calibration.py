@@ -82,6 +82,8 @@ def test_validation_reports_a_failed_finding_and_picks_the_better_model():
     assert not weak["outcomes"][0]["passed"]
     best, why = choose_default({"B": rep, "C": weak})
     assert best == "B" and "C:" in why
+    # a model that collapses everywhere passes 'the second impact fails' only trivially
+    assert [f for f in weak["outcomes"] if "second" in f["name"]][0]["trivial"]
 
 
 def test_validation_case_plan_states_the_meano2_block():

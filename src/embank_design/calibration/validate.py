@@ -99,8 +99,11 @@ def _rel(sim, ref):
     return (sim - ref) / ref
 
 
-def _finding(name, passed, value, numbers):
-    return {"name": name, "passed": bool(passed), "value": value, "numbers": numbers}
+def _finding(name, passed, value, numbers, trivial=False):
+    """A check with its number. `trivial`: its pass or fail only restates that every run it rests
+    on collapsed (in a model that collapses everywhere, 'the second impact fails' or 'linear in
+    energy' of collapse displacements say nothing); trivial results do not count for the default."""
+    return {"name": name, "passed": bool(passed), "value": value, "numbers": numbers, "trivial": bool(trivial)}
 
 
 def evaluate(results: dict, resolution: str, slice_model: str = "B", coarse: str = "tiny") -> dict:
@@ -124,14 +127,15 @@ def evaluate(results: dict, resolution: str, slice_model: str = "B", coarse: str
         _finding("MEANO-2: reinforced holds the first 4200 kJ impact", not m1["collapsed"] and m1["block_stopped"],
                  float(m1["downhill_displacement_m"]), _state(m1)),
         _finding("MEANO-2: reinforced fails by the second 4200 kJ impact", m2["collapsed"],
-                 float(m2["downhill_displacement_m"]), _state(m2)),
+                 float(m2["downhill_displacement_m"]), _state(m2), trivial=bool(m1["collapsed"])),
         _finding("MEANO-U1: unreinforced, block stopped", u1["block_stopped"], float(u1["uphill_penetration_m"]),
                  _state(u1)),
         _finding("MEANO-U1: unreinforced, structure collapsed", u1["collapsed"], float(u1["downhill_displacement_m"]),
-                 _state(u1)),
+                 _state(u1), trivial=not bool(u1["block_stopped"])),
     ]
-    for f, ref in ((m1, "collapsed"),):
-        pass
+
+    def all_collapsed(*keys):
+        return all(bool(results[k]["collapsed"]) for k in keys)
     rows += [{"test_id": "MEANO-2", "output": "outcome", "simulated": f"{_word(m1)} / {_word(m2)}",
               "reference": "holds / collapsed", "relative_error": None,
               "passed": bool(outcomes[0]["passed"] and outcomes[1]["passed"])},
@@ -144,26 +148,29 @@ def evaluate(results: dict, resolution: str, slice_model: str = "B", coarse: str
         fit = np.polyfit(e20, y, 1)
         r2 = 1 - np.sum((y - np.polyval(fit, e20)) ** 2) / max(np.sum((y - y.mean()) ** 2), 1e-300)
         findings.append(_finding(f"(a) linear in energy ({q}, 20 t cubic, 1000–9000 kJ)", r2 >= 0.9 and fit[0] > 0,
-                                 float(r2), f"R² = {r2:.3f}, slope {fit[0] * 1e3:.3g} mm/kJ"))
+                                 float(r2), f"R² = {r2:.3f}, slope {fit[0] * 1e3:.3g} mm/kJ",
+                                 trivial=all_collapsed("PFC-T2-3", "PFC-T2-4", "PFC-T2-5")))
     for q in OUTPUTS:
         a, b = results["PFC-T2-1"][q], results["PFC-T2-3"][q]
         findings.append(_finding(f"(b) heavier block worse at equal energy ({q}, 1000 kJ)", b > a, float(b - a),
-                                 f"20 t: {b:.3f} m vs 8.7 t: {a:.3f} m"))
+                                 f"20 t: {b:.3f} m vs 8.7 t: {a:.3f} m", trivial=all_collapsed("PFC-T2-1", "PFC-T2-3")))
     s, c = results["sph-8700-4000"]["uphill_penetration_m"], results["PFC-T2-2"]["uphill_penetration_m"]
     findings.append(_finding("(c) spherical footprint deeper than cubic (8.7 t, 4000 kJ, 30.3 m/s)", s > c,
-                             float(s - c), f"spherical {s:.3f} m vs cubic {c:.3f} m"))
+                             float(s - c), f"spherical {s:.3f} m vs cubic {c:.3f} m",
+                             trivial=all_collapsed("sph-8700-4000", "PFC-T2-2")))
     fld = results["MEANO-1-field"]
     ok_d = fld["uphill_penetration_m"] >= 0.8 * 0.6 and fld["downhill_displacement_m"] >= 0.8 * 0.17
     findings.append(_finding("(d) 2D slice on the safe side of the field test (MEANO-1, 5000 kg at 30 m/s)", ok_d,
                              float(fld["uphill_penetration_m"]),
                              f"footprint {fld['uphill_penetration_m']:.3f} m (field 0.6), bulging "
-                             f"{fld['downhill_displacement_m']:.3f} m (field 0.17)"))
+                             f"{fld['downhill_displacement_m']:.3f} m (field 0.17)", trivial=bool(fld["collapsed"])))
     f_, c_ = results["calibration-fine"], results["calibration-coarse"]
     fs = f_["uphill_penetration_m"] + f_["downhill_displacement_m"]
     cs = c_["uphill_penetration_m"] + c_["downhill_displacement_m"]
     findings.append(_finding(f"(e) finer discretisation stiffer at equal parameters ({resolution} vs {coarse})",
                              fs < cs, float(fs - cs), f"penetration + bulging: {resolution} {fs:.3f} m vs {coarse} "
-                             f"{cs:.3f} m (paper resolution not run, for time)"))
+                             f"{cs:.3f} m (paper resolution not run, for time)",
+                             trivial=all_collapsed("calibration-fine", "calibration-coarse")))
     plaus = []
     durations = {k: v["impact_duration_s"] for k, v in results.items()}
     lo, hi = DURATION_RANGE_S
@@ -177,6 +184,7 @@ def evaluate(results: dict, resolution: str, slice_model: str = "B", coarse: str
     plaus.append(_finding(f"energy closure ≤ {CLOSURE_LIMIT:.0%} on every run", closure[worst] <= CLOSURE_LIMIT,
                           float(closure[worst]), f"worst {closure[worst]:.2%} ({worst})"))
     n_pass = sum(f["passed"] for f in outcomes + findings + plaus)
+    n_real = sum(f["passed"] and not f["trivial"] for f in outcomes + findings + plaus)
     n_all = len(outcomes + findings + plaus)
     summary = (f"slice model {slice_model}: full-scale outcomes {sum(f['passed'] for f in outcomes)}/{len(outcomes)}; "
                f"Table 2 (PFC2D peer) median |relative error| penetration {med[OUTPUTS[0]]:.0%}, downhill "
@@ -186,7 +194,8 @@ def evaluate(results: dict, resolution: str, slice_model: str = "B", coarse: str
     return {"date": _dt.date.today().isoformat(), "resolution": resolution, "slice_model": slice_model,
             "slice_parameter": results["PFC-T2-1"].get("slice_parameter"), "rows": rows, "table2": table,
             "median_abs_rel_error": med, "outcomes": outcomes, "findings": findings, "plausibility": plaus,
-            "score": {"passed": n_pass, "of": n_all, "table2_median": float(np.mean(list(med.values())))},
+            "score": {"passed": n_pass, "passed_not_trivial": n_real, "of": n_all,
+                      "table2_median": float(np.mean(list(med.values())))},
             "summary": summary, "block_note": BLOCK_NOTE, "model_hash": results["PFC-T2-1"].get("model_hash"),
             "model_hashes": hashes,
             "runs": {k: {kk: v.get(kk) for kk in (*OUTPUTS, "uphill_penetration_peak_m", "collapsed", "block_stopped",
@@ -206,11 +215,14 @@ def _state(out: dict) -> str:
 
 
 def choose_default(reports: dict) -> tuple[str, str]:
-    """The slice model that validates better: more checks passed, then the smaller Table 2 error."""
-    best = max(reports, key=lambda m: (reports[m]["score"]["passed"], -reports[m]["score"]["table2_median"]))
-    why = "; ".join(f"{m}: {r['score']['passed']}/{r['score']['of']} checks, Table 2 mean median error "
-                    f"{r['score']['table2_median']:.0%}" for m, r in reports.items())
-    return best, f"{best} passes more validation checks ({why})"
+    """The slice model that validates better: more checks passed that do not merely restate a
+    collapse, then the smaller Table 2 error (the one quantitative comparison left when no model
+    holds the full-scale outcomes)."""
+    best = max(reports, key=lambda m: (reports[m]["score"]["passed_not_trivial"], -reports[m]["score"]["table2_median"]))
+    why = "; ".join(f"{m}: {r['score']['passed_not_trivial']} non-trivial of {r['score']['passed']}/{r['score']['of']} "
+                    f"checks passed, Table 2 mean median error {r['score']['table2_median']:.0%}"
+                    for m, r in reports.items())
+    return best, f"{best} validates better ({why})"
 
 
 def validate(resolution: str = "campaign", seed: int = 0, slice_models=("B", "C"), coarse: str = "tiny",

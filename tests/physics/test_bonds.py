@@ -151,3 +151,30 @@ def test_contact_bond_across_a_gap_starts_force_free():
     idx2 = m2.add_disks([0.0, 2 * R - gap], [0.0, 0.0], [R, R], 2000.0, "soil")
     b2 = m2.add_contact_bond(idx2[0], idx2[1], 5e6, 5e6, 1000.0, 1000.0)
     assert m2.bonds.d0[b2[0]] == pytest.approx(2 * R, rel=1e-12)
+
+
+def test_bond_broken_in_shear_under_compression_books_only_what_is_released():
+    # a contact bond pressed together (overlap 1 mm, held by a load) breaks: its normal spring is
+    # handed to the contact, which goes on storing it, so nothing is released. The ledger used to
+    # book 0.5·kn·overlap² as bond breakage (a 2 % closure error on the tiny impact).
+    m = Model(gravity_m_s2=0.0)
+    m.add_material(Material("soil", 1e7, 1e7, mu=0.5, beta_n=0.0))
+    ov = 1e-3
+    idx = m.add_disks([0.0, 2 * R - ov], [0.0, 0.0], [R, R], 2000.0, "soil")
+    m.add_contact_bond(idx[0], idx[1], 5e6, 5e6, normal_strength_N=1e5, shear_strength_N=1e5)
+    _pin(m, idx[0])
+    m.disks.ex[idx[1]] = -5e6 * ov        # the load that holds the compression (bond force)
+    m.set_phase(dt_safety=0.2)
+    m.run(steps=10)
+    m.reset_ledger()
+    e0 = m.energy()["elastic"]
+    m.bonds.ss[0] = -1e6                  # rupture at the next step, the pair still pressed
+    m.run(steps=200)
+    assert m.bonds.broken[0] == 1
+    e = m.energy()
+    assert e0 == pytest.approx(0.5 * 5e6 * ov * ov, rel=1e-3)
+    # the contact (pair stiffness 5e6 N/m, the bond's) holds the same compression: no release
+    assert e["bond_breakage"] < 1e-6 * e0
+    # the pair rings about the same overlap afterwards (kinetic ↔ elastic, load work): the
+    # ledger closes to 1 % (it was ~100 % of e0 off with the rupture double-counted)
+    assert e["closure_error"] < 1e-2

@@ -20,7 +20,9 @@ pin joints, a geogrid or wire mesh with no bending stiffness). Maximum stresses 
 breaks when σ ≥ σc or τ ≥ τc [Pa]. Bonds carry a viscous dashpot with the pair's damping
 ratio so that stretched chains do not ring.
 
-The stored elastic energy of a bond at rupture goes to the ledger's bond-breakage entry.
+The stored elastic energy of a bond at rupture goes to the ledger's bond-breakage entry, less
+the compression an overlapping contact goes on storing (a contact bond broken in shear under
+compression hands its normal spring over to the contact; booking it as released double-counted).
 
 References
 ----------
@@ -70,6 +72,11 @@ def bond_forces(d, bonds, mats, dt, ledger):
             compression = -fn if fn < 0.0 else 0.0
             broken = fn >= bonds.sn[b] or abs(fs) >= bonds.ss[b] + mats.mu[ai, aj] * compression
             e_el = 0.5 * fn * fn / kn + 0.5 * fs * fs / ks
+            if broken:
+                # what an overlapping contact goes on storing is not released by the rupture
+                ov = d.r[i] + d.r[j] - dist
+                if ov > 0.0:
+                    e_el -= min(0.5 * mats.kn[ai, aj] * ov * ov, 0.5 * fn * fn / kn)
         else:
             rad = bonds.rad[b]
             area = 2.0 * rad

@@ -36,7 +36,6 @@ from embank_design.embankment.materials import MaterialSet
 from embank_design.embankment.resolution import preset
 
 BUILDER_VERSION = "11"
-K_BUILD_N_M = 5.0e7        # construction stiffness when the set has none (kept for old keys) [N/m]
 DRIFT_TEST_S = 1.0         # at-rest test of the finished section [s]
 CHAIN_MASS_SCALE = 4.0     # construction only: heavier chain disks allow a longer time step
 OVERFILL = 1.6             # height of the temporary formwork walls, in layer thicknesses

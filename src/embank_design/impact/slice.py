@@ -30,9 +30,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from embank_design.config import SLICE_MODELS, BlockSpec, CaseSpec, check_slice
+from embank_design.config import BlockSpec, CaseSpec
 from embank_design.dem import state as st
 from embank_design.embankment.materials import MaterialSet
+from embank_design.impact.provenance import effective_slice_parameter
 
 
 @dataclass(frozen=True)
@@ -60,19 +61,10 @@ class SliceBlock:
         return 0.5 * self.mass_per_m_kg * self.velocity_m_s**2
 
 
-def effective_parameter(case: CaseSpec, mats: MaterialSet) -> float:
-    """The slice parameter a case runs with: its own, else the calibrated one, else the prior."""
-    check_slice(case.slice_model, case.slice_parameter)
-    if case.slice_parameter is not None:
-        return float(case.slice_parameter)
-    calibrated = {"B": mats.slice_kappa, "C": mats.slice_psi}[case.slice_model]
-    return float(calibrated) if calibrated is not None else float(SLICE_MODELS[case.slice_model][2])
-
-
 def slice_block(case: CaseSpec, mats: MaterialSet, block: BlockSpec | None = None) -> SliceBlock:
     """Map the case's nominal block (or `block`) onto the slice of the case's slice model."""
     blk = block or case.block
-    p = effective_parameter(case, mats)
+    p = effective_slice_parameter(case, mats)
     m, rho, b = blk.mass_kg, blk.density_kg_m3, blk.size_m
     if case.slice_model == "B":
         width = p * b

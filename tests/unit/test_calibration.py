@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from embank_design.calibration.calibrate import TARGET, calibrate, checks, misfit
+from embank_design.calibration.calibrate import calibrate, checks, misfit
 from embank_design.calibration.validate import TABLE2, choose_default, evaluate, plan
 from embank_design.embankment.materials import SEED_TABLE1
 

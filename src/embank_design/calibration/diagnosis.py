@@ -61,7 +61,7 @@ def plot_sequence(run, path: Path) -> Path:
     norm = Normalize(0.0, 0.5)
     for ax, (t, xy, broken) in zip(axes.flat, snaps):
         u = np.hypot(*(xy - xy0).T)
-        sc = plot_particles(ax, xy, r, u, cmap="viridis", norm=norm, edge="none")
+        plot_particles(ax, xy, r, u, cmap="viridis", norm=norm, edge="none")
         nb = min(len(broken), len(bonds.i))
         bb = np.nonzero(broken[:nb] == 1)[0]
         mid = 0.5 * (xy[bonds.i[bb]] + xy[bonds.j[bb]])

@@ -29,6 +29,7 @@ from embank_design.dem.kernels.step import P_ALPHA, P_DT, P_G, P_SKIN, compute_f
 from embank_design.dem.materials import Material, MaterialTable
 
 SOLVER_VERSION = "0.1.0"
+DT_RULES = ("bonds", "contacts")
 _KB = 8  # contact bonds a disk can carry
 
 
@@ -40,11 +41,14 @@ class Phase:
     dt_safety : fraction of the critical time step [-], (0, 1]
     dt_s : fixed time step [s], only for comparisons with other codes (a benchmark must use
         their literal dt); still refused above the critical step. None: dt from dt_safety.
+    dt_rule : how the critical step counts a disk's springs (Model.critical_dt): "bonds" (one
+        contact at its stiffest pair plus its bonds) or "contacts" (also every listed pair)
     """
 
     local_damping: float = 0.0
     dt_safety: float = 0.2
     dt_s: float | None = None
+    dt_rule: str = "bonds"
 
 
 class Model:
@@ -321,16 +325,19 @@ class Model:
             return self._skin
         return 0.5 * float(self.disks.r.min()) if len(self.disks.r) else 0.01
 
-    def set_phase(self, local_damping: float = 0.0, dt_safety: float = 0.2, dt_s: float | None = None) -> None:
+    def set_phase(self, local_damping: float = 0.0, dt_safety: float = 0.2, dt_s: float | None = None,
+                  dt_rule: str = "bonds") -> None:
         """Phase settings; `dt_s` fixes the time step [s] for comparisons with other codes only
-        (design runs take dt from dt_safety × critical step)."""
+        (design runs take dt from dt_safety × critical step, counted by `dt_rule`)."""
+        if dt_rule not in DT_RULES:
+            raise ValueError(f"dt_rule={dt_rule!r} is not one of {', '.join(DT_RULES)}")
         if not 0.0 <= local_damping < 1.0:
             raise ValueError(f"local_damping={local_damping:g} is outside the valid range [0, 1)")
         if not 0.0 < dt_safety <= 1.0:
             raise ValueError(f"dt_safety={dt_safety:g} is outside the valid range (0, 1]")
         if dt_s is not None and not dt_s > 0.0:
             raise ValueError(f"dt_s={dt_s:g} s must be > 0 s")
-        self.phase = Phase(local_damping, dt_safety, dt_s)
+        self.phase = Phase(local_damping, dt_safety, dt_s, dt_rule)
 
     @property
     def mats(self):
@@ -339,12 +346,32 @@ class Model:
         return self._mats
 
     def critical_dt(self) -> float:
-        """Smallest sqrt(m/k) over disks and clumps [s] (translation and rotation)."""
+        """Smallest sqrt(m/(2k)) over disks and clumps [s], k the springs a disk feels.
+
+        With k the sum over all of a disk's springs this is the Gershgorin bound of its rotation
+        row (a tangential spring ks couples r·θ of both disks and both translations: ω² ≤
+        8·Σks/m, so dt = 2/ω ≥ sqrt(m/(2·Σks))); translation (ω² ≤ 4·Σk/m) is less strict.
+        Rule "bonds" takes one contact at the disk's stiffest pair plus its intact bonds (the
+        phases then run at safety 0.2–0.25, which covers the unbonded contacts a disk carries);
+        rule "contacts" adds every listed neighbour pair not held by a bond, so dt follows the
+        disk's actual coordination and a larger safety is safe (the extra contact at the
+        stiffest pair covers a wall or a contact that forms later)."""
         d = self.disks
         mats = self.mats
         present = np.unique(np.concatenate([d.mat, self.walls.mat])) if len(d.mat) else np.array([0])
-        kmax = np.max(np.maximum(mats.kn, mats.ks)[:, present], axis=1)
+        kpair = np.maximum(mats.kn, mats.ks)
+        kmax = np.max(kpair[:, present], axis=1)
         k = kmax[d.mat].copy()
+        nb = self.nb
+        if self.phase.dt_rule == "contacts" and nb is not None and len(nb.n) == len(k):
+            listed = np.arange(nb.j.shape[1]) < nb.n[:, None]
+            ii = np.nonzero(listed)[0]
+            jj = nb.j[listed]
+            bid = nb.bond[listed]
+            free = (bid < 0) | (self.bonds.broken[np.maximum(bid, 0)] != 0) if len(self.bonds.i) else bid < 0
+            kp = kpair[d.mat[ii[free]], d.mat[jj[free]]]
+            np.add.at(k, ii[free], kp)
+            np.add.at(k, jj[free], kp)
         b = self.bonds
         if len(b.i):
             intact = b.broken == 0

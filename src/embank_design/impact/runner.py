@@ -26,7 +26,20 @@ from embank_design.impact.slice import side_shear_arrays, slice_block
 
 REST_FRACTION = 5e-3   # settled when kinetic energy < this fraction of the input (DESIGN §6)
 MIN_TIME_S = 0.25      # never stop before this much impact time [s]
+# Why a run ended (output `ended_by`). A run stops as soon as its verdict cannot change: at
+# rest; the block escaped (over the crest or through the section: not stopped, so collapsed);
+# geogrids ruptured in COLLAPSE_RUPTURED_LAYERS layers (broken bonds never heal: collapsed).
+# A run that stopped on a verdict reports the displacements of that moment, not residual
+# ones; those rows are limit-state rows, which the design laws leave out (design/laws.py).
+ENDED_BY = ("rest", "escape", "rupture", "max_time")
 RECORD_EVERY = 40      # steps between history records
+# The impact phase's time step: 0.5 × the critical step counting every listed contact
+# (Model.critical_dt rule "contacts"; dt = 2.1× the former 0.2 × rule "bonds" on the Meano
+# section). Measured on the Meano case (κ = 20, seed 0, 1.5 s; bench/profile_impact.py has the
+# command): penetration 0.451 → 0.465 m, bulging 0.295 → 0.298 m, within the seed-to-seed
+# spread; ledger closure 0.30 % → 0.82 % (the velocity-Verlet error grows with dt).
+IMPACT_DT_SAFETY = 0.5
+IMPACT_DT_RULE = "contacts"
 
 
 @dataclass
@@ -49,7 +62,7 @@ def _earlier_impact(built: Built, case: CaseSpec, sblock, member_r: float) -> No
     """Throw the same block at the same spot, let it come to rest, take it away, re-settle."""
     model = built.model
     clump = place_block(built, case, sblock, member_r)
-    model.set_phase(local_damping=0.0, dt_safety=0.2)
+    model.set_phase(local_damping=0.0, dt_safety=IMPACT_DT_SAFETY, dt_rule=IMPACT_DT_RULE)
     e_in = sblock.energy_J
     t_end = model.time_s + case.max_time_s
     t_min = model.time_s + MIN_TIME_S
@@ -105,7 +118,7 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     if case.slice_model == "C":
         surface = _fill_surface(model)
         model.set_side_shear(*side_shear_arrays(model, case, mats, sblock.width_m, sblock.slice_parameter, surface))
-    model.set_phase(local_damping=0.0, dt_safety=0.2)
+    model.set_phase(local_damping=0.0, dt_safety=IMPACT_DT_SAFETY, dt_rule=IMPACT_DT_RULE)
     model.reset_ledger()
     steps0 = model.n_steps
     e_in = sblock.energy_J + 0.5 * model.clumps.I[clump] * sblock.spin_rad_s**2
@@ -136,6 +149,23 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
                 (c.y[clump] > y_top and c.x[clump] > 0.5 * (g.uphill_face_x(g.height_m) + g.downhill_face_x(g.height_m))):
             escaped[0] = True
 
+    grid_bonds = np.nonzero(built.bond_role == ROLE_GEOGRID)[0]
+    grid_intact0 = model.bonds.broken[grid_bonds] == 0
+    ended_by = ["max_time"]
+
+    # diagnostic runs (regional ledger, snapshot sequences) want the whole story, not the verdict
+    stop_on_verdict = not (region_ledger or snapshot_times)
+
+    def verdict_fixed(m) -> str | None:
+        if not stop_on_verdict:
+            return None
+        if escaped[0]:
+            return "escape"
+        newly = grid_intact0 & (m.bonds.broken[grid_bonds] != 0)
+        if len(np.unique(built.bond_layer[grid_bonds[newly]])) >= metrics.COLLAPSE_RUPTURED_LAYERS:
+            return "rupture"
+        return None
+
     def at_rest(m) -> bool:
         t = m.time_s - t_start
         if progress is not None:
@@ -144,15 +174,21 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
             return False
         if t >= case.max_time_s:
             return True
-        if len(hist["t"]) % 10 == 0:
-            e = m.energy()
-            for k, v in (("kinetic", e["kinetic"]), ("friction", e["friction"] + e["contact_release"]),
-                         ("damping", e["viscous_damping"] + e["local_damping"]),
-                         ("bond_breakage", e["bond_breakage"]), ("elastic", e["elastic"])):
-                hist[k].append((hist["t"][-1], v / e_in))
-            if e["kinetic"] < REST_FRACTION * e_in and _block_in_contact(m, members, member_r):
-                settled[0] = True
-                return True
+        if len(hist["t"]) % 10 != 0:
+            return False
+        e = m.energy()
+        for k, v in (("kinetic", e["kinetic"]), ("friction", e["friction"] + e["contact_release"]),
+                     ("damping", e["viscous_damping"] + e["local_damping"]),
+                     ("bond_breakage", e["bond_breakage"]), ("elastic", e["elastic"])):
+            hist[k].append((hist["t"][-1], v / e_in))
+        if e["kinetic"] < REST_FRACTION * e_in and _block_in_contact(m, members, member_r):
+            settled[0] = True
+            ended_by[0] = "rest"
+            return True
+        fixed = verdict_fixed(m)
+        if fixed is not None:
+            ended_by[0] = fixed
+            return True
         return False
 
     snaps, snap_times = [], sorted(snapshot_times)
@@ -222,6 +258,7 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
         "ruptured_layers": int(len(layers)),
         "block_stopped": bool(stopped),
         "settled": bool(settled[0]),
+        "ended_by": ended_by[0],
         "collapsed": bool(metrics.is_collapsed(stopped, sp, pen, down, len(layers))),
         "max_impact_force_N_per_m": f_peak,
         "impact_force_kN": f_peak * sblock.width_m / 1e3,

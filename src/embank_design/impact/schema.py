@@ -39,6 +39,7 @@ OUTPUT_KEYS = (
     "ruptured_layers",
     "block_stopped",
     "settled",
+    "ended_by",               # rest | escape | rupture | max_time (impact/runner.py)
     "collapsed",
     "max_impact_force_N_per_m",
     "impact_force_kN",

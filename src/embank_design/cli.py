@@ -161,6 +161,7 @@ def simulate_command(
 
     from embank_design.impact.runner import run_impact
 
+    from embank_design.config import SLICE_MODELS
     from embank_design.embankment.materials import default_set
     from embank_design.impact.slice import slice_block
 
@@ -171,7 +172,7 @@ def simulate_command(
     err.print(f"block {b.mass_kg:.0f} kg {b.shape} at {b.velocity_m_s:.2f} m/s = {b.energy_J / 1e3:.0f} kJ, "
               f"impact at {case.impact_height_m:g} m (sp/h = {case.sp_over_h:.2f}), "
               f"{'reinforced' if case.embankment.reinforced else 'unreinforced'}, resolution {resolution}")
-    err.print(f"slice model {case.slice_model} ({'kappa' if case.slice_model == 'B' else 'psi'} = "
+    err.print(f"slice model {case.slice_model} ({SLICE_MODELS[case.slice_model][0]} = "
               f"{sb.slice_parameter:.3g}): {sb.mass_per_m_kg:.0f} kg/m, size {sb.size_m:.2f} m, slice width "
               f"{sb.width_m:.2f} m; material set '{mats.name}': fill {status['fill']}; structure {status['structure']}")
     with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=err,

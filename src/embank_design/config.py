@@ -23,7 +23,11 @@ RESOLUTIONS = ("tiny", "campaign", "paper")
 #   B: equivalent block at real density, mass m/L per metre, L = kappa·b (Hofmann et al. 2013: 5–6).
 #   C: true block section and density on a slice of width b, fill resisted out of plane by the
 #      side planes; psi scales the side shear stress (prior 1).
-SLICE_MODELS = {"B": ("kappa", (2.0, 20.0), 5.5), "C": ("psi", (0.3, 3.0), 1.0)}
+#   D: true block section and density; the slice widens away from the impact patch at the
+#      spreading angle alpha (impact/spreading.py; prior 30°, between the 2:1 load spread and
+#      45°). A departure from DESIGN §2, which names B and C only: both missed MEANO-1 (#11).
+SLICE_MODELS = {"B": ("kappa", (2.0, 20.0), 5.5), "C": ("psi", (0.3, 3.0), 1.0),
+                "D": ("alpha_deg", (0.0, 60.0), 30.0)}
 
 
 class SpecError(ValueError):
@@ -197,7 +201,8 @@ class CaseSpec:
     impact_number : 1 for a fresh embankment, n for the n-th impact on the same spot
     max_time_s : longest simulated impact time [s], [0.05, 10]
     slice_model : how the 3D block maps onto the slice, a key of SLICE_MODELS (DESIGN §2)
-    slice_parameter : the slice model's parameter (kappa for B [-], psi for C [-]); None = the
+    slice_parameter : the slice model's parameter (kappa for B [-], psi for C [-], alpha for D
+        [deg]); None = the
         calibrated value shipped with the material set (the prior if none ships)
     """
 

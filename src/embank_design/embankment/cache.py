@@ -38,7 +38,7 @@ IMPACT_FIELDS = frozenset({
     "geogrid_radius_m", "facing_radius_m",          # chain radius comes from the resolution
     "geogrid_shear_strength_N_m", "facing_shear_strength_N_m",  # chains: shear = tensile
     "soil_unit_weight_N_m3", "fill_phi_deg", "fill_cohesion_Pa", "fill_shear_modulus_Pa",
-    "slice_kappa", "slice_psi",                     # the slice model, at impact
+    "slice_kappa", "slice_psi", "slice_alpha_deg",  # the slice model, at impact
 })
 LABEL_FIELDS = frozenset({"name", "source"})
 # Rule for fields not listed yet: slice-model and side-shear parameters act at impact only.

@@ -16,6 +16,8 @@ from dataclasses import asdict, dataclass, replace
 from importlib import resources
 from pathlib import Path
 
+from embank_design.config import SLICE_MODELS
+
 
 @dataclass(frozen=True)
 class MaterialSet:
@@ -54,6 +56,7 @@ class MaterialSet:
         (calibration/element.py), used by the side shear of slice model C (DESIGN §2)
     slice_kappa : calibrated activated length of slice model B, in block sizes [-] (None: prior)
     slice_psi : calibrated side-shear strength factor of slice model C [-] (None: prior)
+    slice_alpha_deg : calibrated spreading angle of slice model D [deg] (None: prior)
     source : where the set comes from
     """
 
@@ -86,6 +89,7 @@ class MaterialSet:
     fill_shear_modulus_Pa: float = 20.0e6
     slice_kappa: float | None = None
     slice_psi: float | None = None
+    slice_alpha_deg: float | None = None
     source: str = ("Oggeri, Vinai, Ronco (2021) GEAM 163-164, Table 1 and §2.2, §3.2; soil stiffness "
                    "uncalibrated (DESIGN §4)")
 
@@ -134,8 +138,8 @@ def structure_changes(calibration: dict) -> dict:
     target (a failed calibration is recorded, never used)."""
     changes = {}
     for name, fit in calibration.get("slice_models", {}).items():
-        if fit.get("reached") and name in ("B", "C"):
-            changes["slice_kappa" if name == "B" else "slice_psi"] = float(fit["parameter"])
+        if fit.get("reached") and name in SLICE_MODELS:
+            changes[f"slice_{SLICE_MODELS[name][0]}"] = float(fit["parameter"])
     return changes
 
 

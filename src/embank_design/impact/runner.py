@@ -96,6 +96,8 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
         from embank_design.gap.effects import apply_to_model  # noqa: PLC0415
         apply_to_model(case, mats, built)
     model = built.model
+    if case.slice_model == "D":
+        _spread(built, case, sblock)
     d = model.disks
     n_material = model.n_disks
     mat_idx = np.arange(n_material)
@@ -305,6 +307,23 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     history = {k: np.asarray(v) for k, v in hist.items()}
     history["snapshots"] = snaps
     return ImpactRun(case, built, out, before, after, history, broken_xy)
+
+
+def _spread(built: Built, case: CaseSpec, sblock) -> None:
+    """Slice model D: widen the slice away from the impact patch (impact/spreading.py), then
+    re-equilibrate; bonds that break here are counted with the preparation's."""
+    from embank_design.impact.spreading import SETTLE_S, apply_spreading, spreading_scale  # noqa: PLC0415
+
+    model = built.model
+    d = model.disks
+    s = spreading_scale(d.x, d.y, case.embankment.geometry, case.impact_height_m, sblock.size_m,
+                        sblock.slice_parameter)
+    broken0 = int(np.sum(model.bonds.broken))
+    factor = apply_spreading(model, s, d.clump < 0)
+    model.set_phase(local_damping=0.7, dt_safety=0.25)
+    built.info["spread_unbalanced_force_ratio"] = settle(model, SETTLE_S, ratio=1e-3)
+    built.info["spread_factor_max"] = float(factor.max())
+    built.info["prep_broken_bonds"] = built.info.get("prep_broken_bonds", 0) + int(np.sum(model.bonds.broken)) - broken0
 
 
 def _peak_depth(hist: dict, t_end_s: float) -> float:

@@ -1,6 +1,6 @@
 """How the 3D block maps onto the 2D slice (DESIGN §2), and the slice's side shear (model C).
 
-Two models keep the block denser than the fill (the density-divided mapping is ruled out by
+Three models keep the block denser than the fill (the density-divided mapping is ruled out by
 measurement: a block lighter than the fill glances off the face):
 
 B, equivalent block
@@ -14,6 +14,11 @@ C, side-shear slice
     tau = psi·min(G·u/l, c + K0·sigma_v·tan phi) on both side planes, l = b/2, G, c, phi from the
     element tests. Cube: section b × b, w = b. Sphere: the disk of diameter D, and w = 2D/3 so
     that the slice's mass times its width is the block's mass (rho·pi·D²/4 · 2D/3 = m).
+D, spreading slice
+    The block as in C; no side shear, but the slice widens away from the impact patch at the
+    spreading angle alpha: mass, stiffness and strength of the fill grow with the width
+    (impact/spreading.py). A departure from DESIGN §2, which names B and C only: both missed
+    the MEANO-1 target (#11), the diagnosis found the load does not spread in either.
 
 Totals of the nominal block (energy, force) = per metre × slice width.
 

@@ -280,7 +280,9 @@ class Model:
             n_old=np.zeros(n, np.int32), fs_old=np.zeros((n, k)), cell_of=np.zeros(n, np.int64),
             order=np.zeros(n, np.int32), cell_start=np.zeros(ncell + 1, np.int64),
             cell_fill=np.zeros(ncell, np.int64), wall_fs=np.zeros((n, nw)),
-            disk_bonds=np.full((n, _KB), -1, np.int32), info=np.zeros(4, np.int64))
+            disk_bonds=np.full((n, _KB), -1, np.int32), info=np.zeros(4, np.int64),
+            wall_i=np.zeros(n + 64 if old is None else max(n + 64, len(old.wall_i)), np.int32),
+            wall_start=np.zeros(nw + 1, np.int64), wall_ref=np.full((nw, 5), -1.0))  # unlisted
         if old is not None:
             m = min(len(old.n), n)
             kk = min(old.j.shape[1], k)
@@ -403,6 +405,9 @@ class Model:
     def _prepare(self) -> None:
         if self.nb is None or len(self.nb.n) != len(self.disks.x):
             self._grow_neighbours()
+        nw = len(self.walls.x0)
+        if len(self.nb.wall_ref) != nw:  # a wall was added: list the walls anew (walls_moved says so)
+            self.nb = self.nb._replace(wall_start=np.zeros(nw + 1, np.int64), wall_ref=np.full((nw, 5), -1.0))
         p = self.params
         p[P_DT] = self.dt
         p[P_G] = self.g
@@ -419,6 +424,8 @@ class Model:
         while knb.build(self.disks, self.nb, self.bonds, self.skin_m) != 0:
             self._grow_neighbours(self._k + 8)
             self._index_contact_bonds()
+        while (need := knb.build_wall_list(self.disks, self.walls, self.nb, self.skin_m)) > len(self.nb.wall_i):
+            self.nb = self.nb._replace(wall_i=np.zeros(2 * need, np.int32))
         self._ensure_roll()
 
     def run(self, steps: int | None = None, time_s: float | None = None, chunk: int = 1000,

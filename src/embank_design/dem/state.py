@@ -143,7 +143,8 @@ class Rolling(NamedTuple):
 
 class Neighbours(NamedTuple):
     """Verlet half list (j > i) with contact history, fixed slots per disk, plus cell-list work
-    arrays; everything preallocated so that a step allocates nothing."""
+    arrays, and per wall the disks that may touch it before the next rebuild; everything
+    preallocated so that a step allocates nothing."""
 
     j: np.ndarray        # [N, K] partner index (int32)
     n: np.ndarray        # [N] slots used (int32)
@@ -159,6 +160,9 @@ class Neighbours(NamedTuple):
     wall_fs: np.ndarray  # [N, n_wall] disk–wall shear history [N/m]
     disk_bonds: np.ndarray  # [N, KB] contact-bond ids touching each disk (int32), -1 padded
     info: np.ndarray     # [4] int64: rebuild count, overflow flag, nx, ny
+    wall_i: np.ndarray   # [M] disks within skin of a wall at the last rebuild, wall by wall (int32)
+    wall_start: np.ndarray  # [n_wall + 1] wall w's disks are wall_i[wall_start[w]:wall_start[w + 1]] (int64)
+    wall_ref: np.ndarray  # [n_wall, 5] x0, y0, x1, y1, active of each wall when listed (active -1: not listed)
 
 
 def empty_disks(n: int = 0) -> Disks:

@@ -138,10 +138,11 @@ def _closest_on_segment(px, py, x0, y0, x1, y1):
 
 @numba.njit(cache=True, error_model="numpy")
 def wall_contacts(d, walls, nb, mats, dt, ledger):
-    """Add disk–wall contact forces (walls are fixed, infinitely massive line segments)."""
+    """Add disk–wall contact forces (walls are fixed, infinitely massive line segments) for the
+    disks listed near each wall at the last rebuild (kernels/neighbours.py, `build_wall_list`)."""
     x, y, r, mat, vx, vy, w_, m, inv_m = d.x, d.y, d.r, d.mat, d.vx, d.vy, d.w, d.m, d.inv_m
     fx_, fy_, tq_ = d.fx, d.fy, d.tq
-    wall_fs = nb.wall_fs
+    wall_fs, wall_i, wall_start = nb.wall_fs, nb.wall_i, nb.wall_start
     wx0, wy0, wx1, wy1, wmat, wactive, wfx, wfy = (walls.x0, walls.y0, walls.x1, walls.y1, walls.mat,
                                                    walls.active, walls.fx, walls.fy)
     t_kn, t_ks, t_mu = mats.kn, mats.ks, mats.mu
@@ -153,9 +154,10 @@ def wall_contacts(d, walls, nb, mats, dt, ledger):
     e_friction = ledger[E_FRICTION]
     e_viscous = ledger[E_VISCOUS]
     e_loss = ledger[E_CONTACT_LOSS]
-    # Walls outside, disks inside: the wall's line is set up once. A disk still receives its
-    # wall forces in wall order, so forces are as before; only the ledger sums are added in
-    # another order (rounding level).
+    # Walls outside, their listed disks (ascending) inside: the wall's line is set up once, a
+    # disk receives its wall forces in wall order and the ledger sums run in the same order as
+    # over all disks (an unlisted disk has no contact and no shear history), so the numbers are
+    # those of a loop over every disk.
     for w in range(nw):
         if wactive[w] == 0:
             continue
@@ -167,7 +169,8 @@ def wall_contacts(d, walls, nb, mats, dt, ledger):
         # |cross|/L. The 1e-6 margin leaves near-touching cases to the exact test below.
         reject = 1.000001 * (ex * ex + ey * ey)
         aw = numba.uint32(wmat[w])
-        for i in range(x.shape[0]):
+        for s in range(wall_start[w], wall_start[w + 1]):
+            i = numba.uint32(wall_i[s])
             if inv_m[i] == 0.0:
                 continue
             ri = r[i]

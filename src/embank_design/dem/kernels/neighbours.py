@@ -3,6 +3,13 @@
 A pair (i, j), i < j, is listed when the gap between the disks is below `skin`. The list is
 rebuilt when a disk has moved more than skin/2 since the last build, so no contact can be
 missed in between. Shear history is carried from the old list to the new one.
+
+Walls get the same treatment: at each rebuild every active wall lists the disks whose centre is
+nearer to its segment than r + skin, so the wall kernel visits those only instead of every disk.
+Walls are fixed during a chunk but may be moved, switched or added between chunks; a wall that
+moved more than skin/4 since it was listed, or was switched, has the walls listed anew at the
+start of the next chunk (`walls_moved`; the disk list is not rebuilt for it, so the pairs'
+order and the numbers stay as they were).
 """
 
 import numba
@@ -134,3 +141,61 @@ def build(d, nb, bonds, skin):
     nb.info[1] = overflow
     return overflow
 
+
+
+@numba.njit(cache=True)
+def build_wall_list(d, walls, nb, skin):
+    """List per active wall the disks within r + skin of its segment, and those still carrying
+    shear history on it (so that its release is booked as before). Returns the number of
+    (wall, disk) entries; more than `nb.wall_i` holds means it must be grown and called again.
+
+    Distances are taken from the disks' positions at the last rebuild (x_ref: the same as now
+    right after `build`), from which a disk travels less than skin/2 before the next one; a wall
+    moves less than skin/4 before it is listed again, so an unlisted disk cannot reach it. Fixed
+    disks are listed too (the kernel skips them), so that freeing one needs no new list."""
+    n = d.x.shape[0]
+    cap = nb.wall_i.shape[0]
+    m = 0
+    for w in range(walls.x0.shape[0]):
+        nb.wall_start[w] = m
+        x0 = walls.x0[w]
+        y0 = walls.y0[w]
+        ex = walls.x1[w] - x0
+        ey = walls.y1[w] - y0
+        nb.wall_ref[w, 0] = x0
+        nb.wall_ref[w, 1] = y0
+        nb.wall_ref[w, 2] = walls.x1[w]
+        nb.wall_ref[w, 3] = walls.y1[w]
+        nb.wall_ref[w, 4] = walls.active[w]
+        if walls.active[w] == 0:
+            continue
+        L2 = ex * ex + ey * ey
+        for i in range(n):
+            px = d.x_ref[i] - x0
+            py = d.y_ref[i] - y0
+            s = 0.0
+            if L2 > 0.0:
+                s = min(1.0, max(0.0, (px * ex + py * ey) / L2))
+            dx = px - s * ex
+            dy = py - s * ey
+            cut = d.r[i] + skin
+            if dx * dx + dy * dy < cut * cut or nb.wall_fs[i, w] != 0.0:
+                if m < cap:
+                    nb.wall_i[m] = i
+                m += 1
+    nb.wall_start[walls.x0.shape[0]] = m
+    return m
+
+
+@numba.njit(cache=True)
+def walls_moved(walls, nb, lim):
+    """True if a wall was switched, or an end of it moved more than `lim`, since it was listed."""
+    lim2 = lim * lim
+    for w in range(walls.x0.shape[0]):
+        if nb.wall_ref[w, 4] != walls.active[w]:
+            return True
+        d0 = (walls.x0[w] - nb.wall_ref[w, 0]) ** 2 + (walls.y0[w] - nb.wall_ref[w, 1]) ** 2
+        d1 = (walls.x1[w] - nb.wall_ref[w, 2]) ** 2 + (walls.y1[w] - nb.wall_ref[w, 3]) ** 2
+        if d0 > lim2 or d1 > lim2:
+            return True
+    return False

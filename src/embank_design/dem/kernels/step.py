@@ -5,7 +5,7 @@ import numba
 from embank_design.dem.kernels.bonds import bond_forces
 from embank_design.dem.kernels.contacts import disk_contacts, wall_contacts
 from embank_design.dem.kernels.integrate import drift_reset, kick, zero_forces_add_gravity
-from embank_design.dem.kernels.neighbours import build, needs_rebuild
+from embank_design.dem.kernels.neighbours import build, build_wall_list, needs_rebuild, walls_moved
 from embank_design.dem.kernels.rolling import rolling_resistance
 from embank_design.dem.kernels.side_shear import side_shear_forces
 
@@ -35,7 +35,7 @@ def compute_forces(d, cl, walls, mats, bonds, nb, roll, side, params, ledger):
 @numba.njit(cache=True)
 def run_chunk(d, cl, walls, mats, bonds, nb, roll, side, params, ledger, nsteps):
     """Advance `nsteps` steps. Returns (steps done, bonds broken); fewer steps than asked means
-    the neighbour list overflowed its slots and must be grown before going on."""
+    the neighbour list (or the wall list) overflowed its slots and must be grown before going on."""
     dt = params[P_DT]
     alpha = params[P_ALPHA]
     skin = params[P_SKIN]
@@ -43,9 +43,14 @@ def run_chunk(d, cl, walls, mats, bonds, nb, roll, side, params, ledger, nsteps)
     nbroken = 0
     # rebuild at 0.45·skin of travel: one step's drift stays far inside the remaining margin
     far = needs_rebuild(d, 0.9 * skin)
+    if not far and walls_moved(walls, nb, 0.25 * skin):
+        # a wall was moved or switched between chunks: list the walls anew (from the positions
+        # of the last rebuild), without rebuilding the disk list
+        if build_wall_list(d, walls, nb, skin) > nb.wall_i.shape[0]:
+            return 0, nbroken
     for s in range(nsteps):
         if far:
-            if build(d, nb, bonds, skin) != 0:
+            if build(d, nb, bonds, skin) != 0 or build_wall_list(d, walls, nb, skin) > nb.wall_i.shape[0]:
                 return s, nbroken
         # drift, reset forces to loads + gravity, and the rebuild test for the next step
         far = drift_reset(d, cl, dt, g, 0.9 * skin)

@@ -213,3 +213,112 @@ def kick(d, cl, dt, alpha, ledger):
         cl.vy[c] += h * cl.fy[c] / cl.m[c]
         cl.w[c] += h * cl.tq[c] / cl.I[c]
     place_members(d, cl)
+
+
+@numba.njit(cache=True)
+def kick_drift_reset(d, cl, dt, alpha, g, skin, ledger):
+    """`kick` of this step followed by `drift_reset` of the next, in one pass over the free disks
+    (one sweep of memory instead of two). The arithmetic is that of the two kernels in turn
+    (full-step velocity, then the next half kick from it), so the numbers are the same; the
+    ledger terms are added in the same order. Returns `drift_reset`'s rebuild flag."""
+    h = 0.5 * dt
+    lim2 = 0.25 * skin * skin
+    far = False
+    x, y, th, vx, vy, w = d.x, d.y, d.th, d.vx, d.vy, d.w
+    fx_, fy_, tq_, inv_m, inv_I, clump = d.fx, d.fy, d.tq, d.inv_m, d.inv_I, d.clump
+    ex, ey, m, x_ref, y_ref = d.ex, d.ey, d.m, d.x_ref, d.y_ref
+    ncl = cl.x.shape[0]
+    if ncl > 0:
+        for i in range(x.shape[0]):
+            c = clump[i]
+            if c < 0:
+                continue
+            cl.fx[c] += fx_[i]
+            cl.fy[c] += fy_[i]
+            cl.tq[c] += tq_[i] + (x[i] - cl.x[c]) * fy_[i] - (y[i] - cl.y[c]) * fx_[i]
+    e_external = ledger[E_EXTERNAL]
+    e_local = ledger[E_LOCAL]
+    for i in range(x.shape[0]):
+        if clump[i] >= 0:
+            fx_[i] = ex[i]
+            fy_[i] = ey[i]
+            tq_[i] = 0.0
+            continue
+        vxi = vx[i]
+        vyi = vy[i]
+        wi = w[i]
+        fx = fx_[i]
+        fy = fy_[i]
+        tq = tq_[i]
+        im = inv_m[i]
+        if im == 0.0:
+            # kick: a prescribed-motion disk does work -F·v on the system, and keeps its velocity
+            e_external -= (fx * vxi + fy * vyi + tq * wi) * dt
+        else:
+            # kick: external work, local damping, second half kick
+            e_external += (ex[i] * vxi + ey[i] * vyi) * dt
+            if alpha > 0.0:
+                fxd = _local(fx, vxi, alpha)
+                fyd = _local(fy, vyi, alpha)
+                tqd = _local(tq, wi, alpha)
+                e_local += ((fx - fxd) * vxi + (fy - fyd) * vyi + (tq - tqd) * wi) * dt
+                fx = fxd
+                fy = fyd
+                tq = tqd
+            vxi = vxi + h * fx * im
+            vyi = vyi + h * fy * im
+            wi = wi + h * tq * inv_I[i]
+        # drift of the next step: first half kick with the same forces, move, reset forces
+        vxi = vxi + h * fx * im
+        vyi = vyi + h * fy * im
+        wi = wi + h * tq * inv_I[i]
+        vx[i] = vxi
+        vy[i] = vyi
+        w[i] = wi
+        xi = x[i] + dt * vxi
+        yi = y[i] + dt * vyi
+        x[i] = xi
+        y[i] = yi
+        th[i] += dt * wi
+        fx_[i] = ex[i]
+        fy_[i] = ey[i] - m[i] * g if im > 0.0 else ey[i]
+        tq_[i] = 0.0
+        dx = xi - x_ref[i]
+        dy = yi - y_ref[i]
+        if dx * dx + dy * dy > lim2:
+            far = True
+    ledger[E_EXTERNAL] = e_external
+    ledger[E_LOCAL] = e_local
+    if ncl > 0:
+        for c in range(ncl):
+            if alpha > 0.0:
+                fx = _local(cl.fx[c], cl.vx[c], alpha)
+                fy = _local(cl.fy[c], cl.vy[c], alpha)
+                tq = _local(cl.tq[c], cl.w[c], alpha)
+                ledger[E_LOCAL] += ((cl.fx[c] - fx) * cl.vx[c] + (cl.fy[c] - fy) * cl.vy[c]
+                                    + (cl.tq[c] - tq) * cl.w[c]) * dt
+                cl.fx[c] = fx
+                cl.fy[c] = fy
+                cl.tq[c] = tq
+            cl.vx[c] += h * cl.fx[c] / cl.m[c]
+            cl.vy[c] += h * cl.fy[c] / cl.m[c]
+            cl.w[c] += h * cl.tq[c] / cl.I[c]
+            cl.vx[c] += h * cl.fx[c] / cl.m[c]
+            cl.vy[c] += h * cl.fy[c] / cl.m[c]
+            cl.w[c] += h * cl.tq[c] / cl.I[c]
+            cl.x[c] += dt * cl.vx[c]
+            cl.y[c] += dt * cl.vy[c]
+            cl.th[c] += dt * cl.w[c]
+            cl.fx[c] = 0.0
+            cl.fy[c] = -cl.m[c] * g
+            cl.tq[c] = 0.0
+        place_members(d, cl)
+        if not far:
+            for i in range(x.shape[0]):
+                if clump[i] >= 0:
+                    dx = x[i] - x_ref[i]
+                    dy = y[i] - y_ref[i]
+                    if dx * dx + dy * dy > lim2:
+                        far = True
+                        break
+    return far

@@ -4,7 +4,7 @@ import numba
 
 from embank_design.dem.kernels.bonds import bond_forces
 from embank_design.dem.kernels.contacts import disk_contacts, wall_contacts
-from embank_design.dem.kernels.integrate import drift_reset, kick, zero_forces_add_gravity
+from embank_design.dem.kernels.integrate import drift_reset, kick, kick_drift_reset, zero_forces_add_gravity
 from embank_design.dem.kernels.neighbours import build, build_wall_list, needs_rebuild, walls_moved
 from embank_design.dem.kernels.rolling import rolling_resistance
 from embank_design.dem.kernels.side_shear import side_shear_forces
@@ -48,12 +48,23 @@ def run_chunk(d, cl, walls, mats, bonds, nb, roll, side, params, ledger, nsteps)
         # of the last rebuild), without rebuilding the disk list
         if build_wall_list(d, walls, nb, skin) > nb.wall_i.shape[0]:
             return 0, nbroken
+    if nsteps == 0:
+        return 0, nbroken
+    if far:
+        if build(d, nb, bonds, skin) != 0 or build_wall_list(d, walls, nb, skin) > nb.wall_i.shape[0]:
+            return 0, nbroken
+    # drift, reset forces to loads + gravity, and the rebuild test for the next step
+    far = drift_reset(d, cl, dt, g, 0.9 * skin)
     for s in range(nsteps):
-        if far:
-            if build(d, nb, bonds, skin) != 0 or build_wall_list(d, walls, nb, skin) > nb.wall_i.shape[0]:
-                return s, nbroken
-        # drift, reset forces to loads + gravity, and the rebuild test for the next step
-        far = drift_reset(d, cl, dt, g, 0.9 * skin)
         nbroken += _interactions(d, walls, mats, bonds, nb, roll, side, dt, ledger)
-        kick(d, cl, dt, alpha, ledger)
+        if s == nsteps - 1:
+            kick(d, cl, dt, alpha, ledger)  # the chunk ends on full-step velocities
+            break
+        if far:
+            # the list of step s + 1 from its positions (the kick of step s moves nothing)
+            if build(d, nb, bonds, skin) != 0 or build_wall_list(d, walls, nb, skin) > nb.wall_i.shape[0]:
+                kick(d, cl, dt, alpha, ledger)
+                return s + 1, nbroken
+        # kick of step s and drift of step s + 1 in one pass
+        far = kick_drift_reset(d, cl, dt, alpha, g, 0.9 * skin, ledger)
     return nsteps, nbroken

@@ -93,6 +93,14 @@ def parse_effects(values: list[str]) -> tuple:
             fail(f"effect={v!r} is not NAME=STRENGTH with a numeric strength")
         if not sep:
             fail(f"effect={v!r} is not NAME=STRENGTH")
+    from embank_design.config import SpecError
+    from embank_design.gap.effects import effect
+
+    for name, strength in out:   # an unknown effect or a strength out of range: exit 2 here, not mid-run
+        try:
+            effect(name).check(strength)
+        except SpecError as e:
+            fail(str(e))
     return tuple(out)
 
 

@@ -25,9 +25,10 @@ RESOLUTIONS = ("tiny", "campaign", "paper")
 #      side planes; psi scales the side shear stress (prior 1).
 #   D: true block section and density; the slice widens away from the impact patch at the
 #      spreading angle alpha (impact/spreading.py; prior 30°, between the 2:1 load spread and
-#      45°). A departure from DESIGN §2, which names B and C only: both missed MEANO-1 (#11).
+#      45°; from 5°: no spreading is the plain slice, mapping (0), ruled out). A departure from
+#      DESIGN §2, which names B and C only: both missed MEANO-1 (#11).
 SLICE_MODELS = {"B": ("kappa", (2.0, 20.0), 5.5), "C": ("psi", (0.3, 3.0), 1.0),
-                "D": ("alpha_deg", (0.0, 60.0), 30.0)}
+                "D": ("alpha_deg", (5.0, 60.0), 30.0)}
 
 
 class SpecError(ValueError):

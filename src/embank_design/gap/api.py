@@ -44,6 +44,7 @@ def run_diagnose(observed: str, kind: str = "all", surrogate: str | None = None,
     if kind not in KINDS:
         raise ValueError(f"kind={kind!r} is not one of {', '.join(KINDS)}")
     obs = read_observations(observed)
+    file_notes = list(obs.attrs.get("notes", []))
     if kind != "all":
         obs = obs[obs["kind"] == kind].reset_index(drop=True)
     sur = load_surrogate(surrogate, data_dir)
@@ -55,6 +56,7 @@ def run_diagnose(observed: str, kind: str = "all", surrogate: str | None = None,
 
         resimulate = make_resimulator(resim, sur.resolution, workers, runs_dir(data_dir), sur.ranges["max_time_s"])
     result = diagnose(obs, sur, resimulate=resimulate, seed=seed)
+    result["notes"] = file_notes + list(result.get("notes", []))
     name = name or re.sub(r"[^A-Za-z0-9_.-]", "_", Path(observed).stem + ("" if kind == "all" else f"_{kind}"))
     result = {"name": name, "observed": str(observed), "kind": kind, **result}
     result = _jsonable(result)

@@ -29,6 +29,23 @@ SCHEMA = ("test_id", "source", "kind", "energy_kJ", "mass_kg", "velocity_m_s", "
           "height_m", "crest_width_m", "base_width_m", "uphill_face_deg", "downhill_face_deg",
           "impact_height_m", "thickness_at_impact_m", "reinforced", "impact_number",
           "uphill_penetration_m", "downhill_displacement_m", "crack_opening_mm", "outcome", "notes")
+# optional signatures beyond the two displacements (DESIGN §10; shared/data/README.md)
+SIGNATURES = ("impact_force_kN", "impact_duration_s", "crest_settlement_m")
+EXTRA_COLUMNS = ("n_layers", "measurement_scatter") + SIGNATURES
+KINDS = ("measured", "simulated_peer")
+OUTCOMES = ("stopped", "collapsed", "passed")
+# valid values of the numeric columns: (low, high, low open?) — blank is always allowed
+LIMITS = {
+    "energy_kJ": (0.0, 1e6, True), "mass_kg": (0.0, 1e6, True), "velocity_m_s": (0.0, 100.0, True),
+    "block_size_m": (0.0, 20.0, True), "height_m": (0.0, 50.0, True), "crest_width_m": (0.0, 50.0, True),
+    "base_width_m": (0.0, 200.0, True), "uphill_face_deg": (0.0, 90.0, True),
+    "downhill_face_deg": (0.0, 90.0, True), "impact_height_m": (0.0, 50.0, True),
+    "thickness_at_impact_m": (0.0, 200.0, True), "impact_number": (1.0, 100.0, False),
+    "uphill_penetration_m": (0.0, 50.0, False), "downhill_displacement_m": (0.0, 100.0, False),
+    "crack_opening_mm": (0.0, 1e4, False), "n_layers": (1.0, 200.0, False),
+    "measurement_scatter": (0.0, 2.0, True), "impact_force_kN": (0.0, 1e6, False),
+    "impact_duration_s": (0.0, 10.0, True), "crest_settlement_m": (0.0, 50.0, False),
+}
 
 
 def _num(v) -> float:
@@ -60,7 +77,40 @@ def read_observations(path: str | Path) -> pd.DataFrame:
     if missing:
         raise SpecError(f"observed={str(path)!r} lacks column(s) {', '.join(missing)}; "
                         f"valid columns: {', '.join(SCHEMA)}")
-    return normalise(table)
+    check_rows(table, str(path))
+    obs = normalise(table)
+    unknown = [c for c in table.columns if c not in SCHEMA + EXTRA_COLUMNS]
+    obs.attrs["notes"] = [f"unknown column(s) ignored: {', '.join(unknown)}"] if unknown else []
+    return obs
+
+
+def check_rows(table: pd.DataFrame, where: str = "observed") -> None:
+    """Refuse what no test can have produced, naming the row and the column (SpecError): a value
+    that is not a number, out of LIMITS, an unknown shape, kind or outcome, a row whose block is
+    without a block energy (neither energy nor mass and velocity; energy alone is kept, as an
+    incomplete row), an impact above the embankment."""
+    for k, r in table.reset_index(drop=True).iterrows():
+        at = f"{where} row {k + 1} (test_id {str(r.get('test_id', '')).strip() or '?'})"
+        val = {}
+        for col, (lo, hi, low_open) in LIMITS.items():
+            text = str(r.get(col, "")).strip()
+            if not text:
+                continue
+            v = _num(text)
+            if math.isnan(v):
+                raise SpecError(f"{at}: {col}={text!r} is not a number")
+            if v < lo or v > hi or (low_open and v == lo):
+                raise SpecError(f"{at}: {col}={text} is outside the valid range {'(' if low_open else '['}{lo:g}, {hi:g}]")
+            val[col] = v
+        for col, choices in (("shape", ("cubic", "spherical")), ("kind", KINDS), ("outcome", OUTCOMES),
+                             ("reinforced", ("true", "false", "1", "0", "yes", "no", "1.0", "0.0"))):
+            text = str(r.get(col, "")).strip()
+            if text and text.lower() not in choices:
+                raise SpecError(f"{at}: {col}={text!r} is not one of {', '.join(choices)}")
+        if "energy_kJ" not in val and not ("mass_kg" in val and "velocity_m_s" in val):
+            raise SpecError(f"{at}: no block energy: give energy_kJ, or mass_kg and velocity_m_s")
+        if "impact_height_m" in val and "height_m" in val and val["impact_height_m"] > val["height_m"]:
+            raise SpecError(f"{at}: impact_height_m={val['impact_height_m']:g} is above height_m={val['height_m']:g}")
 
 
 def normalise(table: pd.DataFrame) -> pd.DataFrame:
@@ -112,7 +162,7 @@ def normalise(table: pd.DataFrame) -> pd.DataFrame:
             "height_m": g.height_m, "base_width_m": g.base_width_m, "uphill_face_deg": g.uphill_face_deg,
             "downhill_face_deg": g.downhill_face_deg, "n_layers": g.n_layers,
         }
-        for k in OUTPUTS:
+        for k in OUTPUTS + SIGNATURES:
             row[k] = _num(r.get(k))
         row["complete"] = bool(not math.isnan(e) and not math.isnan(m) and not math.isnan(v))
         rows.append(row)

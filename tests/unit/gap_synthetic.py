@@ -19,6 +19,8 @@ SIGNATURES = {
     "facing_stiffness": ((0.1, -0.6), (0.0, -0.3)),
     "prior_damage": ((1.2, 0.6), (0.0, 0.0)),
 }
+# change of log impact force per unit dose (a stiffer, rate-dependent fill raises the force; DESIGN §10)
+FORCE_SIGNATURES = {"strain_rate": 1.0}
 STRENGTHS = {"three_d_spreading": (3.0, 6.0), "strain_rate": (0.3, 1.0), "interface_friction": (-0.5, 0.8),
              "soil_cohesion": (-0.5, 2.0), "particle_scale": (0.2, 0.5), "facing_stiffness": (-0.6, 2.0),
              "prior_damage": (0.3, 0.7)}
@@ -38,7 +40,16 @@ def truth_log(energy_J, mass_kg, spherical, sp_over_h, velocity, size, effects: 
     return up, dn
 
 
-def campaign_table(noise: float = 0.05, seed: int = 0) -> pd.DataFrame:
+def truth_force_log(energy_J, mass_kg, velocity, size, effects: dict):
+    """log of the nominal block's peak force [kN]: ~ momentum over a duration, plus the effects."""
+    lf = np.log(mass_kg * velocity / 0.05 / 1e3)
+    x = {"velocity_m_s": velocity, "block_size_m": size, "energy_J": energy_J, "resolution": "campaign"}
+    for n, s in effects.items():
+        lf = lf + fx.dose(n, s, x) * FORCE_SIGNATURES.get(n, 0.0)
+    return lf
+
+
+def campaign_table(noise: float = 0.05, seed: int = 0, force: bool = False) -> pd.DataFrame:
     rng = np.random.default_rng(seed)
     conds = [(e, m, "cubic", 3.0) for e in (500, 1500, 4000) for m in (5000, 20000)]
     conds += [(2000, 8700, "spherical", 3.0), (2000, 8700, "cubic", 2.0)]
@@ -55,6 +66,9 @@ def campaign_table(noise: float = 0.05, seed: int = 0) -> pd.DataFrame:
                      "seed": s, "effects": ";".join(f"{k}={x:g}" for k, x in effects.items()),
                      "uphill_penetration_m": float(np.exp(up[0] + rng.normal(0, noise))),
                      "downhill_displacement_m": float(np.exp(dn[0] + rng.normal(0, noise)))})
+        if force:
+            lf = truth_force_log(np.array([e * 1e3]), np.array([m]), np.array([v]), np.array([size]), effects)
+            rows[-1]["impact_force_kN"] = float(np.exp(lf[0] + rng.normal(0, noise)))
 
     for c in conds:
         add(*c, {}, 0)
@@ -67,7 +81,7 @@ def campaign_table(noise: float = 0.05, seed: int = 0) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def observations(effects: dict, n: int = 20, scatter: float = 0.1, seed: int = 1) -> pd.DataFrame:
+def observations(effects: dict, n: int = 20, scatter: float = 0.1, seed: int = 1, force: bool = False) -> pd.DataFrame:
     """Observation-schema rows at off-grid conditions in 3 series, planted `effects`."""
     rng = np.random.default_rng(seed)
     rows = []
@@ -86,4 +100,7 @@ def observations(effects: dict, n: int = 20, scatter: float = 0.1, seed: int = 1
                      "uphill_penetration_m": float(np.exp(up[0] + rng.normal(0, scatter))),
                      "downhill_displacement_m": float(np.exp(dn[0] + rng.normal(0, scatter))),
                      "outcome": "stopped", "measurement_scatter": scatter})
+        if force:
+            lf = truth_force_log(np.array([e * 1e3]), np.array([m]), np.array([v]), np.array([size]), effects)
+            rows[-1]["impact_force_kN"] = float(np.exp(lf[0] + rng.normal(0, scatter)))
     return pd.DataFrame(rows).astype(str)

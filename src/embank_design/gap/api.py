@@ -101,6 +101,12 @@ def diagnosis_lines(r: dict) -> list[str]:
     out = [f"gap diagnosis of {r['observed']} ({r['kind']}): {r['n_used']} of {r['n_observations']} rows used; "
            f"surrogate {r['surrogate']['campaign']} ({r['surrogate']['resolution']}, {r['surrogate']['n_rows']} runs)"]
     out += [f"note: {n}" for n in r["notes"]]
+    if r.get("columns_used"):
+        out.append(f"columns used: {', '.join(r['columns_used'])}")
+    if r.get("decisive_columns"):
+        g = r["column_gains"]
+        out.append("decision carried by: " + ", ".join(f"{k} ({g[k]['share']:.0%} of the held-out gain, "
+                                                       f"{g[k]['n_rows']} rows)" for k in r["decisive_columns"]))
     return out
 
 

@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from embank_design.gap import effects as fx
-from embank_design.gap.observations import OUTPUTS, usable
+from embank_design.gap.observations import OUTPUTS, SIGNATURES, usable
 from embank_design.gap.surrogate import Surrogate, conditions, transform
 from embank_design.gap.where import location_findings, outcome_findings, residual_findings
 
@@ -43,6 +43,7 @@ LR_MIN = 9.0        # ... together with the evidence: 2·(loss drop) of the fit 
 MIN_SKILL = 0.05    # smallest held-out skill that counts as explaining the gap [-]
 UNEXPLAINED_SPREAD = 1.5  # robust spread of held-out standardised residuals above this: unexplained
 N_GRID = 61
+DECISIVE_SHARE = 0.2   # a column whose share of the best effect's held-out gain is at least this carried the decision
 N_BOOT = 1000
 
 
@@ -59,28 +60,38 @@ class GapData:
     sigma: dict      # output -> total noise per row (log)
     base: dict       # output -> baseline surrogate prediction (log)
     groups: np.ndarray
+    outputs: tuple = OUTPUTS   # the observed columns the diagnosis uses
 
     @property
     def n(self) -> int:
         return len(self.obs)
 
 
+def used_outputs(obs: pd.DataFrame, sur: Surrogate) -> tuple:
+    """The two displacements, plus every signature column (impact force, duration, crest
+    settlement: DESIGN §10) that some observation reports and the surrogate models."""
+    extra = tuple(k for k in SIGNATURES if k in obs and k in sur.coef
+                  and np.any(np.isfinite(obs[k].to_numpy(float)) & (obs[k].to_numpy(float) > 0)))
+    return OUTPUTS + extra
+
+
 def gap_data(obs: pd.DataFrame, sur: Surrogate) -> GapData:
     x = conditions(obs)
     y, sig, base = {}, {}, {}
     meas = np.log1p(obs["measurement_scatter"].to_numpy(float))
-    for k in OUTPUTS:
+    outputs = used_outputs(obs, sur)
+    for k in outputs:
         v = obs[k].to_numpy(float)
         y[k] = np.where(np.isfinite(v) & (v > 0), transform(k, np.where(v > 0, v, 1.0)), np.nan)
         sig[k] = np.sqrt(meas**2 + sur.noise(k) ** 2)
         base[k] = sur.predict(k, x)
-    return GapData(obs, x, y, sig, base, obs["source"].astype(str).to_numpy())
+    return GapData(obs, x, y, sig, base, obs["source"].astype(str).to_numpy(), outputs)
 
 
 def row_loss(d: GapData, rows: np.ndarray, deltas: dict | None) -> np.ndarray:
     """Huber loss per row (summed over observed outputs); deltas: output -> (n_s, n) or (n,)."""
     tot = 0.0
-    for k in OUTPUTS:
+    for k in d.outputs:
         yk = d.y[k][rows]
         pred = d.base[k][rows] + (0.0 if deltas is None else deltas[k][..., rows])
         u = (yk - pred) / d.sigma[k][rows]
@@ -88,12 +99,25 @@ def row_loss(d: GapData, rows: np.ndarray, deltas: dict | None) -> np.ndarray:
     return tot
 
 
+def output_gains(d: GapData, deltas: dict) -> dict:
+    """Per observed column: held-out Huber loss of the baseline minus that with the effect, summed
+    over rows, and its share of the total gain (which columns carried the decision)."""
+    gain = {}
+    for k in d.outputs:
+        u0 = (d.y[k] - d.base[k]) / d.sigma[k]
+        u1 = (d.y[k] - d.base[k] - deltas[k]) / d.sigma[k]
+        ok = np.isfinite(u0)
+        gain[k] = float(np.sum(huber(u0[ok]) - huber(u1[ok])))
+    total = sum(abs(v) for v in gain.values()) or 1.0
+    return {k: {"gain": v, "share": v / total, "n_rows": int(np.isfinite(d.y[k]).sum())} for k, v in gain.items()}
+
+
 def fit_strength(d: GapData, sur: Surrogate, name: str, rows: np.ndarray) -> float:
     """Strength of `name` minimising the robust loss on `rows` (grid, then a finer grid)."""
     lo, hi = sur.fit_bounds(name)
     grid = np.unique(np.r_[np.linspace(lo, hi, N_GRID), 0.0])
     for _ in range(2):
-        deltas = {k: sur.delta(k, name, grid, d.x) for k in OUTPUTS}
+        deltas = {k: sur.delta(k, name, grid, d.x) for k in d.outputs}
         L = row_loss(d, rows, deltas).sum(axis=1)
         i = int(np.argmin(L))
         a, b = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
@@ -114,7 +138,7 @@ def folds(groups: np.ndarray) -> tuple[list[np.ndarray], str]:
 def log_errors(d: GapData, rows: np.ndarray, deltas: dict | None) -> np.ndarray:
     """Observed − simulated log errors of all observed outputs of `rows` (flat)."""
     out = []
-    for k in OUTPUTS:
+    for k in d.outputs:
         e = d.y[k][rows] - d.base[k][rows] - (0.0 if deltas is None else deltas[k][rows])
         out.append(e[np.isfinite(e)])
     return np.concatenate(out) if out else np.zeros(0)
@@ -136,7 +160,7 @@ def cross_validate(d: GapData, sur: Surrogate, name: str, fold_list: list) -> di
         strengths.append(s)
         s_row[test] = s
     deltas = {k: np.array([sur.delta(k, name, np.array([s_row[i]]), {c: v[i:i + 1] for c, v in d.x.items()})[0, 0]
-                           for i in range(n)]) for k in OUTPUTS}
+                           for i in range(n)]) for k in d.outputs}
     held_loss = row_loss(d, np.arange(n), deltas)
     return {"fold_strengths": strengths, "row_strength": s_row, "row_loss": held_loss, "deltas": deltas}
 
@@ -164,7 +188,7 @@ def bootstrap_ratio(before: np.ndarray, after: np.ndarray, rng: np.random.Genera
 def _row_errors(d: GapData, deltas: dict | None) -> np.ndarray:
     """Per-row RMS over observed outputs of the log error (for paired bootstraps)."""
     tot, cnt = np.zeros(d.n), np.zeros(d.n)
-    for k in OUTPUTS:
+    for k in d.outputs:
         e = d.y[k] - d.base[k] - (0.0 if deltas is None else deltas[k])
         ok = np.isfinite(e)
         tot += np.where(ok, e * e, 0.0)
@@ -247,6 +271,7 @@ def diagnose(obs_all: pd.DataFrame, sur: Surrogate, resimulate=None, seed: int =
         obs = obs[~extrap].reset_index(drop=True)
         d = gap_data(obs, sur)
         result["n_used"] = int(len(obs))
+    result["columns_used"] = list(d.outputs)
     res_f = residual_findings(obs, d.x, d.y, d.sigma, d.base)
     result["where"] = res_f + location_findings(obs, d.x, sur, res_f) + result["where"]
     result["cases"] = case_residuals(d, sur)
@@ -274,7 +299,7 @@ def diagnose(obs_all: pd.DataFrame, sur: Surrogate, resimulate=None, seed: int =
         gain, se = _paired(L0, c["row_loss"])
         skill = 1.0 - c["row_loss"].sum() / max(L0.sum(), 1e-12)
         s_all = fit_strength(d, sur, n, all_rows)
-        deltas_all = {k: sur.delta(k, n, np.array([s_all]), d.x)[0] for k in OUTPUTS}
+        deltas_all = {k: sur.delta(k, n, np.array([s_all]), d.x)[0] for k in d.outputs}
         lr = 2.0 * float(L0.sum() - row_loss(d, all_rows, deltas_all).sum())
         ranked.append({"name": n, "strength": s_all, "strength_folds": c["fold_strengths"], "score": float(skill),
                        "heldout_error_before": before,
@@ -306,6 +331,10 @@ def diagnose(obs_all: pd.DataFrame, sur: Surrogate, resimulate=None, seed: int =
         if diff < Z_SIG * se:
             competing.append(e["name"])
     result["best_effect"] = best
+    gains = output_gains(d, cv[best]["deltas"])
+    result["column_gains"] = gains
+    result["decisive_columns"] = [k for k, g in sorted(gains.items(), key=lambda kv: -kv[1]["share"])
+                                  if g["share"] >= DECISIVE_SHARE]
     result["competing"] = competing
     result["ambiguous"] = len(competing) > 1
     result["verdict"] = "ambiguous" if result["ambiguous"] else "identified"
@@ -340,7 +369,7 @@ def case_residuals(d: GapData, sur: Surrogate) -> list[dict]:
     out = []
     meas = np.log1p(d.obs["measurement_scatter"].to_numpy(float))
     for i in range(d.n):
-        for k in OUTPUTS:
+        for k in d.outputs:
             if not np.isfinite(d.y[k][i]):
                 continue
             seed_sd = sur.seed_sigma.get(k) or 0.0
@@ -396,7 +425,7 @@ def _median_abs(d: GapData, deltas: dict | None) -> float:
 def _parity(d: GapData, deltas: dict | None) -> dict:
     """Observed vs held-out simulated values [m], before and after the effect."""
     out = {}
-    for k in OUTPUTS:
+    for k in d.outputs:
         ok = np.isfinite(d.y[k])
         after = d.base[k] + (0.0 if deltas is None else deltas[k])
         out[k] = {"test_id": [str(t) for t in d.obs["test_id"][ok]], "observed": np.exp(d.y[k][ok]).tolist(),
@@ -407,7 +436,7 @@ def _parity(d: GapData, deltas: dict | None) -> dict:
 def _unexplained(d: GapData, deltas: dict | None) -> bool:
     """Held-out standardised residuals spread wider than the noise model allows."""
     u = []
-    for k in OUTPUTS:
+    for k in d.outputs:
         e = (d.y[k] - d.base[k] - (0.0 if deltas is None else deltas[k])) / d.sigma[k]
         u.append(e[np.isfinite(e)])
     u = np.concatenate(u)

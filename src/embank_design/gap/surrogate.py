@@ -25,9 +25,12 @@ from embank_design.gap import effects as fx
 from embank_design.gap.observations import OUTPUTS
 
 EXTRA_OUTPUTS = ("uphill_penetration_peak_m", "downhill_displacement_height_m", "crest_settlement_m",
-                 "broken_bonds_geogrid", "max_impact_force_N_per_m")
-FLOOR = {"broken_bonds_geogrid": 1.0, "max_impact_force_N_per_m": 1.0}  # log(y + floor) for counts
+                 "broken_bonds_geogrid", "max_impact_force_N_per_m", "impact_force_kN", "impact_duration_s")
+FLOOR = {"broken_bonds_geogrid": 1.0, "max_impact_force_N_per_m": 1.0,   # log(y + floor) for counts
+         "impact_force_kN": 1.0}
 MIN_VALUE_M = 0.01      # displacements below 1 cm are read as 1 cm (log scale)
+MIN_VALUE = {"impact_duration_s": 1e-3}   # other floors of the log scale, in the output's unit
+MIN_ROWS = 6            # an output is modelled only with at least this many finite values
 RIDGE = 0.05            # ridge penalty on standardised columns [-]
 N_Z = 4                 # ln E, ln m, spherical, sp/h
 
@@ -36,7 +39,7 @@ def transform(name: str, y) -> np.ndarray:
     y = np.asarray(y, dtype=float)
     if name in FLOOR:
         return np.log(np.maximum(y, 0.0) + FLOOR[name])
-    return np.log(np.maximum(y, MIN_VALUE_M))
+    return np.log(np.maximum(y, MIN_VALUE.get(name, MIN_VALUE_M)))
 
 
 def inverse(name: str, t) -> np.ndarray:
@@ -205,7 +208,8 @@ def fit_surrogate(table: pd.DataFrame, campaign: str = "campaign", ridge: float 
            "sp_over_h": float(np.mean(x["sp_over_h"]))}
     names = sorted({n for f in fxs for n in f})
     seen = {n: (min(f[n] for f in fxs if n in f), max(f[n] for f in fxs if n in f)) for n in names}
-    sur = Surrogate(campaign, resolution, ref, tuple(o for o in outputs if o in t), {}, [], {}, {},
+    modelled = tuple(o for o in outputs if o in t and np.isfinite(pd.to_numeric(t[o], errors="coerce")).sum() >= MIN_ROWS)
+    sur = Surrogate(campaign, resolution, ref, modelled, {}, [], {}, {},
                     {"ln_energy": [float(np.log(x["energy_J"]).min()), float(np.log(x["energy_J"]).max())],
                      "ln_mass": [float(np.log(x["mass_kg"]).min()), float(np.log(x["mass_kg"]).max())],
                      "sp_over_h": [float(x["sp_over_h"].min()), float(x["sp_over_h"].max())],

@@ -1,0 +1,32 @@
+"""The diagnosis uses every signature column present and says which carried the decision (#13 item 2)."""
+
+import numpy as np
+
+from embank_design.gap.diagnose import diagnose
+from embank_design.gap.observations import normalise
+from embank_design.gap.surrogate import fit_surrogate
+from tests.unit import gap_synthetic as syn
+
+
+def _run(obs_force: bool, planted: dict):
+    sur = fit_surrogate(syn.campaign_table(force=True), "synthetic")
+    obs = normalise(syn.observations(planted, n=24, force=obs_force))
+    return sur, diagnose(obs, sur)
+
+
+def test_force_column_is_used_only_when_observed():
+    sur, with_force = _run(True, {"strain_rate": 0.8})
+    assert "impact_force_kN" in sur.coef
+    assert with_force["columns_used"] == ["uphill_penetration_m", "downhill_displacement_m", "impact_force_kN"]
+    _, without = _run(False, {"strain_rate": 0.8})
+    assert without["columns_used"] == ["uphill_penetration_m", "downhill_displacement_m"]
+
+
+def test_force_carries_a_rate_effect():
+    # strain rate raises the force (+1 per dose) and moves the displacements too: with the force
+    # observed it is identified, and the force column carries a real share of the held-out gain
+    _, r = _run(True, {"strain_rate": 0.8})
+    assert r["best_effect"] == "strain_rate"
+    assert "impact_force_kN" in r["decisive_columns"]
+    shares = {k: g["share"] for k, g in r["column_gains"].items()}
+    assert np.isclose(sum(abs(v) for v in shares.values()), 1.0)

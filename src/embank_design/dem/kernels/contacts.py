@@ -33,22 +33,27 @@ def _damping(beta, gamma, m_eff, k):
 
 @numba.njit(cache=True)
 def pair_rows(mats, pair):
-    """Copy the pair tables into one row per material pair (row a·n_mat + b): kn, ks, mu, beta_n,
-    beta_t, gamma_n, gamma_t, 1/ks. A contact then reads one cache line instead of seven tables."""
+    """Copy the pair tables into one row per material pair (row a·n_mat + b): kn, ks, mu,
+    2·beta_n·sqrt(kn), 2·beta_t·sqrt(ks), gamma_n, gamma_t, 1/ks. A contact then reads one cache
+    line instead of seven tables, and c = row[3]·sqrt(m_eff) + gamma·m_eff takes one square root
+    for both dashpots. Returns True if some pair has damping-ratio dashpots (beta > 0)."""
     nm = mats.kn.shape[0]
     if pair.shape[0] < nm * nm:
         raise ValueError("Neighbours.pair has fewer rows than material pairs")
+    ratio = False
     for a in range(nm):
         for b in range(nm):
             p = a * nm + b
             pair[p, 0] = mats.kn[a, b]
             pair[p, 1] = mats.ks[a, b]
             pair[p, 2] = mats.mu[a, b]
-            pair[p, 3] = mats.beta_n[a, b]
-            pair[p, 4] = mats.beta_t[a, b]
+            pair[p, 3] = 2.0 * mats.beta_n[a, b] * math.sqrt(mats.kn[a, b])
+            pair[p, 4] = 2.0 * mats.beta_t[a, b] * math.sqrt(mats.ks[a, b])
             pair[p, 5] = mats.gamma_n[a, b]
             pair[p, 6] = mats.gamma_t[a, b]
             pair[p, 7] = 1.0 / mats.ks[a, b]
+            ratio = ratio or mats.beta_n[a, b] != 0.0 or mats.beta_t[a, b] != 0.0
+    return ratio
 
 
 # Speed notes: arrays are taken out of the NamedTuples once (an attribute read inside the loop
@@ -72,7 +77,7 @@ def disk_contacts(d, nb, mats, bonds, dt, ledger):
     broken = bonds.broken
     has_bonds = broken.shape[0] > 0
     pair = nb.pair
-    pair_rows(mats, pair)
+    ratio_damping = pair_rows(mats, pair)
     nm = numba.uint32(mats.kn.shape[0])
     e_friction = ledger[E_FRICTION]
     e_viscous = ledger[E_VISCOUS]
@@ -119,8 +124,12 @@ def disk_contacts(d, nb, mats, bonds, dt, ledger):
             vn = rvx * nx + rvy * ny
             vt = -rvx * ny + rvy * nx - rwi - rj * w[j]
             m_eff = 1.0 / (inv_mi + inv_m[j])
-            cn = _damping(pair[p, 3], pair[p, 5], m_eff, kn)
-            ct = _damping(pair[p, 4], pair[p, 6], m_eff, ks)
+            cn = pair[p, 5] * m_eff
+            ct = pair[p, 6] * m_eff
+            if ratio_damping:  # the same for every pair: no misprediction; rate form only: no root
+                sm = math.sqrt(m_eff)
+                cn += pair[p, 3] * sm
+                ct += pair[p, 4] * sm
             fn_el = kn * overlap
             fs = fs_old - ks * vt * dt
             cap = pair[p, 2] * fn_el

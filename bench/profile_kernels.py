@@ -4,7 +4,7 @@
 
 Each kernel is called `--reps` times in a numba loop (process CPU time) on the state after `--warm` real steps,
 best of `--trials`, so the numbers are per call; they add up to about one step (the rebuild happens only every
-~100-200 steps on this bed).
+~100-200 steps on this bed; "build" is the disk list and the wall list).
 """
 
 import argparse
@@ -16,8 +16,8 @@ import numpy as np
 from embank_design.dem import bench
 from embank_design.dem.kernels.bonds import bond_forces
 from embank_design.dem.kernels.contacts import disk_contacts, wall_contacts
-from embank_design.dem.kernels.integrate import drift, drift_reset, kick, zero_forces_add_gravity
-from embank_design.dem.kernels.neighbours import build, needs_rebuild
+from embank_design.dem.kernels.integrate import drift, drift_reset, kick, kick_drift_reset, zero_forces_add_gravity
+from embank_design.dem.kernels.neighbours import build, build_wall_list, needs_rebuild
 
 
 # one numba loop per kernel (a single loop with a switch lets LLVM merge them and skews times)
@@ -33,7 +33,7 @@ def _t_needs_rebuild(reps, d, cl, walls, mats, bonds, nb, dt, skin, ledger):
 def _t_build(reps, d, cl, walls, mats, bonds, nb, dt, skin, ledger):
     acc = 0
     for _ in range(reps):
-        acc += build(d, nb, bonds, skin)
+        acc += build(d, nb, bonds, skin) + build_wall_list(d, walls, nb, skin)
     return acc
 
 
@@ -88,8 +88,18 @@ def _t_kick(reps, d, cl, walls, mats, bonds, nb, dt, skin, ledger):
     return 0
 
 
-NAMES = ("needs_rebuild", "build", "drift", "zero_forces", "drift_reset", "disk_contacts", "wall_contacts",
-         "bond_forces", "kick")
+@numba.njit
+def _t_kick_drift_reset(reps, d, cl, walls, mats, bonds, nb, dt, skin, ledger):
+    acc = 0
+    for _ in range(reps):
+        acc += kick_drift_reset(d, cl, 0.0, 0.0, 9.81, 0.9 * skin, ledger)
+    return acc
+
+
+NAMES = ("needs_rebuild", "build", "drift", "zero_forces", "drift_reset", "kick", "kick_drift_reset",
+         "disk_contacts", "wall_contacts", "bond_forces")
+# what run_chunk runs per step: kick_drift_reset (drift_reset and kick only at a chunk's ends)
+IN_STEP = ("kick_drift_reset", "disk_contacts", "wall_contacts", "bond_forces")
 
 
 def main():
@@ -120,7 +130,7 @@ def main():
             t0 = time.process_time()
             loop(a.reps, *args)
             per = min(per, (time.process_time() - t0) / a.reps)
-        if name not in ("build", "drift", "zero_forces", "needs_rebuild"):  # run_chunk uses drift_reset
+        if name in IN_STEP:
             total += per
         if name == "build":
             build_per = per

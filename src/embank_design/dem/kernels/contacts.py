@@ -76,8 +76,8 @@ def disk_contacts(d, nb, mats, bonds, dt, ledger):
     nb_j, nb_n, nb_bond, nb_fs = nb.j, nb.n, nb.bond, nb.fs
     broken = bonds.broken
     has_bonds = broken.shape[0] > 0
-    pair = nb.pair
-    ratio_damping = pair_rows(mats, pair)
+    ratio_damping = pair_rows(mats, nb.pair)
+    pair = nb.pair.reshape(-1)  # flat (a view): row p starts at 8·p, no stride to multiply by
     nm = numba.uint32(mats.kn.shape[0])
     e_friction = ledger[E_FRICTION]
     e_viscous = ledger[E_VISCOUS]
@@ -108,7 +108,7 @@ def disk_contacts(d, nb, mats, bonds, dt, ledger):
             dist2 = dx * dx + dy * dy
             rj = r[j]
             rs = ri + rj
-            p = row_i + numba.uint32(mat[j])
+            p = (row_i + numba.uint32(mat[j])) * numba.uint32(8)
             touch = dist2 < rs * rs
             fs_old = nb_fs[i, k]
             dist = math.sqrt(dist2)
@@ -116,23 +116,23 @@ def disk_contacts(d, nb, mats, bonds, dt, ledger):
             nx = dx * inv_dist
             ny = dy * inv_dist
             overlap = rs - dist
-            kn = pair[p, 0]
-            ks = pair[p, 1]
-            inv_ks = pair[p, 7]
+            kn = pair[p]
+            ks = pair[p + 1]
+            inv_ks = pair[p + 7]
             rvx = vx[j] - vxi
             rvy = vy[j] - vyi
             vn = rvx * nx + rvy * ny
             vt = -rvx * ny + rvy * nx - rwi - rj * w[j]
             m_eff = 1.0 / (inv_mi + inv_m[j])
-            cn = pair[p, 5] * m_eff
-            ct = pair[p, 6] * m_eff
+            cn = pair[p + 5] * m_eff
+            ct = pair[p + 6] * m_eff
             if ratio_damping:  # the same for every pair: no misprediction; rate form only: no root
                 sm = math.sqrt(m_eff)
-                cn += pair[p, 3] * sm
-                ct += pair[p, 4] * sm
+                cn += pair[p + 3] * sm
+                ct += pair[p + 4] * sm
             fn_el = kn * overlap
             fs = fs_old - ks * vt * dt
-            cap = pair[p, 2] * fn_el
+            cap = pair[p + 2] * fn_el
             afs = abs(fs)
             e_slip = cap * (afs - cap) * inv_ks
             fs = min(max(fs, -cap), cap)        # Coulomb cap (cap >= 0 in contact)

@@ -282,8 +282,7 @@ class Model:
             cell_fill=np.zeros(ncell, np.int64), wall_fs=np.zeros((n, nw)),
             disk_bonds=np.full((n, _KB), -1, np.int32), info=np.zeros(4, np.int64),
             wall_i=np.zeros(n + 64 if old is None else max(n + 64, len(old.wall_i)), np.int32),
-            wall_start=np.zeros(nw + 1, np.int64), wall_ref=np.full((nw, 5), -1.0),  # unlisted
-            pair=np.zeros((len(self.materials.materials) ** 2, 8)))
+            wall_start=np.zeros(nw + 1, np.int64), wall_ref=np.full((nw, 5), -1.0))  # unlisted
         if old is not None:
             m = min(len(old.n), n)
             kk = min(old.j.shape[1], k)
@@ -409,8 +408,6 @@ class Model:
         nw = len(self.walls.x0)
         if len(self.nb.wall_ref) != nw:  # a wall was added: list the walls anew (walls_moved says so)
             self.nb = self.nb._replace(wall_start=np.zeros(nw + 1, np.int64), wall_ref=np.full((nw, 5), -1.0))
-        if len(self.nb.pair) != self.mats.kn.size:  # a material was added
-            self.nb = self.nb._replace(pair=np.zeros((self.mats.kn.size, 8)))
         p = self.params
         p[P_DT] = self.dt
         p[P_G] = self.g

@@ -31,44 +31,14 @@ def _damping(beta, gamma, m_eff, k):
     return 2.0 * beta * math.sqrt(m_eff * k) + gamma * m_eff
 
 
-@numba.njit(cache=True)
-def pair_rows(mats, pair):
-    """Copy the pair tables into one row per material pair (row a·n_mat + b): kn, ks, mu,
-    2·beta_n·sqrt(kn), 2·beta_t·sqrt(ks), gamma_n, gamma_t, 1/ks. A contact then reads one cache
-    line instead of seven tables, and c = row[3]·sqrt(m_eff) + gamma·m_eff takes one square root
-    for both dashpots. Returns True if some pair has damping-ratio dashpots (beta > 0)."""
-    nm = mats.kn.shape[0]
-    if pair.shape[0] < nm * nm:
-        raise ValueError("Neighbours.pair has fewer rows than material pairs")
-    ratio = False
-    for a in range(nm):
-        for b in range(nm):
-            p = a * nm + b
-            pair[p, 0] = mats.kn[a, b]
-            pair[p, 1] = mats.ks[a, b]
-            pair[p, 2] = mats.mu[a, b]
-            pair[p, 3] = 2.0 * mats.beta_n[a, b] * math.sqrt(mats.kn[a, b])
-            pair[p, 4] = 2.0 * mats.beta_t[a, b] * math.sqrt(mats.ks[a, b])
-            pair[p, 5] = mats.gamma_n[a, b]
-            pair[p, 6] = mats.gamma_t[a, b]
-            pair[p, 7] = 1.0 / mats.ks[a, b]
-            ratio = ratio or mats.beta_n[a, b] != 0.0 or mats.beta_t[a, b] != 0.0
-    return ratio
-
-
-# Speed notes: arrays are taken out of the NamedTuples once (an attribute read inside the loop
-# costs a reference-count call in some branches); indices read from arrays are cast to unsigned
-# so numba drops the negative-index wraparound; error_model="numpy" drops the ZeroDivisionError
-# checks (no divisor here is zero in a valid state); values of disk i and the ledger sums live in
-# locals (numba cannot prove that arrays do not alias, so it would reload them after every
-# store). The force on i is accumulated in the same order as before: in this loop only pairs
-# (i, j > i) touch it. The pair's material values come from one packed row (`pair_rows`).
-# A listed pair is a contact or not at random (about 1 in 5 is not on a settled bed): the law is
-# evaluated for every listed pair and the result kept or dropped without a branch to mispredict
-# (the contact branch cost more than the wasted arithmetic). fastmath "contract" lets LLVM fuse
-# a·b + c into one FMA (rounding level: results differ from the unfused form by ~1e-16
-# relative); nothing else of fastmath is allowed.
-@numba.njit(cache=True, error_model="numpy", fastmath={"contract"})
+# Speed notes (all results bitwise as the plain form): arrays are taken out of the NamedTuples
+# once (an attribute read inside the loop costs a reference-count call in some branches);
+# indices read from arrays are cast to unsigned so numba drops the negative-index wraparound;
+# error_model="numpy" drops the ZeroDivisionError checks (no divisor here is zero in a valid
+# state); values of disk i and the ledger sums live in locals (numba cannot prove that arrays
+# do not alias, so it would reload them after every store). The force on i is accumulated in
+# the same order as before: in this loop only pairs (i, j > i) touch it.
+@numba.njit(cache=True, error_model="numpy")
 def disk_contacts(d, nb, mats, bonds, dt, ledger):
     """Add disk–disk contact forces for every listed pair not held by an intact contact bond."""
     x, y, r, mat, vx, vy, w, inv_m = d.x, d.y, d.r, d.mat, d.vx, d.vy, d.w, d.inv_m
@@ -76,9 +46,8 @@ def disk_contacts(d, nb, mats, bonds, dt, ledger):
     nb_j, nb_n, nb_bond, nb_fs = nb.j, nb.n, nb.bond, nb.fs
     broken = bonds.broken
     has_bonds = broken.shape[0] > 0
-    ratio_damping = pair_rows(mats, nb.pair)
-    pair = nb.pair.reshape(-1)  # flat (a view): row p starts at 8·p, no stride to multiply by
-    nm = numba.uint32(mats.kn.shape[0])
+    t_kn, t_ks, t_mu = mats.kn, mats.ks, mats.mu
+    t_bn, t_bt, t_gn, t_gt = mats.beta_n, mats.beta_t, mats.gamma_n, mats.gamma_t
     e_friction = ledger[E_FRICTION]
     e_viscous = ledger[E_VISCOUS]
     e_loss = ledger[E_CONTACT_LOSS]
@@ -89,7 +58,7 @@ def disk_contacts(d, nb, mats, bonds, dt, ledger):
         xi = x[i]
         yi = y[i]
         ri = r[i]
-        row_i = numba.uint32(mat[i]) * nm
+        ai = numba.uint32(mat[i])
         vxi = vx[i]
         vyi = vy[i]
         rwi = ri * w[i]
@@ -108,48 +77,37 @@ def disk_contacts(d, nb, mats, bonds, dt, ledger):
             dist2 = dx * dx + dy * dy
             rj = r[j]
             rs = ri + rj
-            p = (row_i + numba.uint32(mat[j])) * numba.uint32(8)
-            touch = dist2 < rs * rs
-            fs_old = nb_fs[i, k]
+            aj = numba.uint32(mat[j])
+            if dist2 >= rs * rs:
+                fs_old = nb_fs[i, k]
+                if fs_old != 0.0:
+                    e_loss += 0.5 * fs_old * fs_old / t_ks[ai, aj]
+                    nb_fs[i, k] = 0.0
+                continue
             dist = math.sqrt(dist2)
-            inv_dist = 1.0 / dist
-            nx = dx * inv_dist
-            ny = dy * inv_dist
+            nx = dx / dist
+            ny = dy / dist
             overlap = rs - dist
-            kn = pair[p]
-            ks = pair[p + 1]
-            inv_ks = pair[p + 7]
+            kn = t_kn[ai, aj]
+            ks = t_ks[ai, aj]
             rvx = vx[j] - vxi
             rvy = vy[j] - vyi
             vn = rvx * nx + rvy * ny
             vt = -rvx * ny + rvy * nx - rwi - rj * w[j]
             m_eff = 1.0 / (inv_mi + inv_m[j])
-            cn = pair[p + 5] * m_eff
-            ct = pair[p + 6] * m_eff
-            if ratio_damping:  # the same for every pair: no misprediction; rate form only: no root
-                sm = math.sqrt(m_eff)
-                cn += pair[p + 3] * sm
-                ct += pair[p + 4] * sm
+            cn = _damping(t_bn[ai, aj], t_gn[ai, aj], m_eff, kn)
+            ct = _damping(t_bt[ai, aj], t_gt[ai, aj], m_eff, ks)
             fn_el = kn * overlap
-            fs = fs_old - ks * vt * dt
-            cap = pair[p + 2] * fn_el
+            fs = nb_fs[i, k] - ks * vt * dt
+            cap = t_mu[ai, aj] * fn_el
             afs = abs(fs)
-            e_slip = cap * (afs - cap) * inv_ks
-            fs = min(max(fs, -cap), cap)        # Coulomb cap (cap >= 0 in contact)
+            if afs > cap:
+                e_friction += cap * (afs - cap) / ks
+                fs = cap if fs > 0.0 else -cap
+            nb_fs[i, k] = fs
             fn = fn_el - cn * vn
             ft = fs - ct * vt
-            e_visc = (cn * vn * vn + ct * vt * vt) * dt
-            if touch:
-                if afs > cap:
-                    e_friction += e_slip
-                e_viscous += e_visc
-                nb_fs[i, k] = fs
-            else:
-                # no contact: the shear spring's energy is released, no force
-                e_loss += 0.5 * fs_old * fs_old * inv_ks
-                nb_fs[i, k] = 0.0
-                fn = 0.0
-                ft = 0.0
+            e_viscous += (cn * vn * vn + ct * vt * vt) * dt
             fx = fn * nx - ft * ny
             fy = fn * ny + ft * nx
             fx_[j] += fx

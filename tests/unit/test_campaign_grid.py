@@ -155,3 +155,23 @@ def test_effects_and_limits():
 def test_bad_specs_name_the_problem(spec, words):
     with pytest.raises(GridError, match=words.replace("(", r"\(")):
         expand(spec)
+
+
+def test_default_grid_spans_the_design_basis(default):
+    # #12 item 1: heights about 3, 4.2 and 5.5 m, three impact heights on each, the four
+    # masses, both shapes, the unreinforced Meano section, two seeds at Meano and Table 2
+    cases = [p.case for p in default.cases]
+    heights = sorted({c.embankment.geometry.height_m for c in cases})
+    assert heights == [3.0, 4.2, 5.5]
+    for h in heights:
+        assert len({c.impact_height_m for c in cases if c.embankment.geometry.height_m == h}) >= 3
+    assert {c.block.mass_kg for c in cases} >= {2000.0, 5000.0, 8700.0, 20000.0}
+    assert {c.block.shape for c in cases} == {"cubic", "spherical"}
+    assert any(not c.embankment.reinforced and c.embankment.geometry == config.GeometrySpec() for c in cases)
+    for mass, energy, shape in ((8700, 1000, "cubic"), (8700, 4000, "cubic"), (20000, 1000, "cubic"),
+                                (20000, 3000, "cubic"), (20000, 9000, "cubic"), (8700, 8000, "spherical")):
+        seeds = {p.case.seed for p in _find(default, mass, energy, shape=shape)}
+        assert seeds == {0, 1}, (mass, energy, shape)
+    assert {p.case.seed for p in _find(default, 5000, velocity_m_s=31.0)} == {0, 1}
+    energies = sorted({round(c.block.energy_J / 1e3) for c in cases})
+    assert energies[0] <= 300 and energies[-1] >= 9000

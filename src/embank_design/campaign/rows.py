@@ -11,7 +11,7 @@ from embank_design import config, units
 from embank_design.impact.schema import CAMPAIGN_COLUMNS, OUTPUT_KEYS
 
 STR_COLUMNS = frozenset({"case_id", "spec_hash", "model_hash", "shape", "resolution", "effects", "slice_model",
-                         "solver_version"})
+                         "ended_by", "solver_version"})
 BOOL_COLUMNS = frozenset({"reinforced", "block_stopped", "collapsed", "settled"})
 INT_COLUMNS = frozenset({
     "n_layers", "seed", "impact_number", "broken_bonds_geogrid", "broken_bonds_facing",

@@ -33,12 +33,14 @@ MIN_TIME_S = 0.25      # never stop before this much impact time [s]
 # ones; those rows are limit-state rows, which the design laws leave out (design/laws.py).
 ENDED_BY = ("rest", "escape", "rupture", "max_time")
 RECORD_EVERY = 40      # steps between history records
-# The impact phase's time step: 0.5 × the critical step counting every listed contact
-# (Model.critical_dt rule "contacts"; dt = 2.1× the former 0.2 × rule "bonds" on the Meano
-# section). Measured on the Meano case (κ = 20, seed 0, 1.5 s; bench/profile_impact.py has the
-# command): penetration 0.451 → 0.465 m, bulging 0.295 → 0.298 m, within the seed-to-seed
-# spread; ledger closure 0.30 % → 0.82 % (the velocity-Verlet error grows with dt).
-IMPACT_DT_SAFETY = 0.5
+# The impact phase's time step: 0.35 × the critical step counting every listed contact
+# (Model.critical_dt rule "contacts"; dt = 1.48× the former 0.2 × rule "bonds" on the Meano
+# section). Measured (bench/profile_impact.py; /tmp studies in the #14 note): Meano, κ = 20,
+# seed 0, 1.5 s: penetration 0.451 → 0.409 m, bulging 0.295 → 0.312 m (within the seed-to-seed
+# spread), ledger closure 0.30 % → 0.56 %; tiny test impact, seeds 0–3: closure 0.6–0.7 % →
+# 0.8–1.0 %. At 0.5 (2.1× the step) the tiny closure reached 1.4–2.0 %, at the 2 % bar of
+# DESIGN's energy check (Meano: 0.82 %): the closure grows about as dt^1.5 here.
+IMPACT_DT_SAFETY = 0.35
 IMPACT_DT_RULE = "contacts"
 
 

@@ -32,7 +32,14 @@ MIN_TIME_S = 0.25      # never stop before this much impact time [s]
 # A run that stopped on a verdict reports the displacements of that moment, not residual
 # ones; those rows are limit-state rows, which the design laws leave out (design/laws.py).
 ENDED_BY = ("rest", "escape", "rupture", "max_time")
-RECORD_EVERY = 40      # steps between history records
+# History records (block velocity → impact force and duration, metrics.impact_force): every
+# RECORD_FINE_S during the first RECORD_FINE_UNTIL_S of the impact, so that the force's 5 ms
+# moving average sees 20 samples whatever the time step (40 steps, as before, were 1.2–1.7 ms
+# and moved the peak force of one impact by up to 2× between two time steps); then every
+# RECORD_COARSE_S (rest detection, time histories).
+RECORD_FINE_S = 2.5e-4
+RECORD_FINE_UNTIL_S = 0.3
+RECORD_COARSE_S = 2.0e-3
 # The impact phase's time step: 0.35 × the critical step counting every listed contact
 # (Model.critical_dt rule "contacts"; dt = 1.48× the former 0.2 × rule "bonds" on the Meano
 # section). Measured (bench/profile_impact.py; /tmp studies in the #14 note): Meano, κ = 20,
@@ -229,7 +236,12 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
                 phase_marked[0] = True
 
     record(model)
-    model.run(time_s=case.max_time_s, chunk=RECORD_EVERY, on_chunk=record, until=at_rest)
+    fine = max(1, round(RECORD_FINE_S / model.dt))
+    t_fine = min(RECORD_FINE_UNTIL_S, case.max_time_s)
+    model.run(time_s=t_fine, chunk=fine, on_chunk=record, until=at_rest)
+    if not (settled[0] or ended_by[0] != "max_time") and model.time_s - t_start < case.max_time_s:
+        coarse = max(1, round(RECORD_COARSE_S / model.dt))
+        model.run(time_s=case.max_time_s - (model.time_s - t_start), chunk=coarse, on_chunk=record, until=at_rest)
 
     e = model.energy()
     d = model.disks

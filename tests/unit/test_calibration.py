@@ -94,3 +94,26 @@ def test_validation_case_plan_states_the_meano2_block():
     assert cases["MEANO-2-impact-2"].impact_number == 2 and not cases["MEANO-U1"].embankment.reinforced
     assert all(c.slice_model == "C" for c in cases.values())
     assert math.isclose(cases["calibration-fine"].block.size_m, 1.17, rel_tol=1e-6)
+
+
+def test_table2_runs_that_collapsed_do_not_count_as_matches():
+    # PFC2D held all six Table 2 cases: a collapsed run of ours misses, whatever its displacement
+    res = _fake_results("B", strong=True)
+    held = [r for r in evaluate(res, "campaign", "B")["rows"] if r["test_id"] == "PFC-T2-1"]
+    assert held and all(r["passed"] for r in held)          # the same run, held: it matches
+    res["PFC-T2-1"] = dict(res["PFC-T2-1"], collapsed=True)
+    rep = evaluate(res, "campaign", "B")
+    rows = [r for r in rep["rows"] if r["test_id"] == "PFC-T2-1"]
+    assert rows and not any(r["passed"] for r in rows)
+    assert rep["score"]["table2_held"] == 5
+    # of two models with equal checks, the one holding more Table 2 cases is the default, even
+    # with the larger displacement error
+    other = dict(rep, score=dict(rep["score"], table2_held=6, table2_median=rep["score"]["table2_median"] + 1.0))
+    assert choose_default({"B": rep, "C": other})[0] == "C"
+
+
+def test_default_tie_without_a_held_table2_case_goes_to_design_order():
+    rep = evaluate(_fake_results("C", strong=False), "campaign", "C")
+    none_held = dict(rep, score=dict(rep["score"], table2_held=0))
+    smaller_error = dict(none_held, score=dict(none_held["score"], table2_median=0.01))
+    assert choose_default({"B": none_held, "D": smaller_error})[0] == "B"

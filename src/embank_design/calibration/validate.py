@@ -117,9 +117,13 @@ def evaluate(results: dict, resolution: str, slice_model: str = "B", coarse: str
             entry[f"{q}_ours"] = out[q]
             entry[f"{q}_pfc2d"] = ref
             entry[f"{q}_rel_error"] = rel
+            # every PFC2D run of Table 2 held: a run of ours that collapsed is a miss whatever its
+            # displacement (which, for a run ended at its verdict, is that of the moment it ended)
             rows.append({"test_id": tid, "output": q, "kind": "simulated_peer", "simulated": out[q], "reference": ref,
-                         "relative_error": rel, "passed": bool(abs(rel) <= PEER_TOLERANCE)})
+                         "relative_error": rel,
+                         "passed": bool(abs(rel) <= PEER_TOLERANCE and not out["collapsed"])})
         entry["collapsed"] = out["collapsed"]
+        entry["ended_by"] = out.get("ended_by")
         table.append(entry)
     med = {q: float(np.median([abs(t[f"{q}_rel_error"]) for t in table])) for q in OUTPUTS}
     m1, m2, u1 = results["MEANO-2-impact-1"], results["MEANO-2-impact-2"], results["MEANO-U1"]
@@ -187,7 +191,8 @@ def evaluate(results: dict, resolution: str, slice_model: str = "B", coarse: str
     n_real = sum(f["passed"] and not f["trivial"] for f in outcomes + findings + plaus)
     n_all = len(outcomes + findings + plaus)
     summary = (f"slice model {slice_model}: full-scale outcomes {sum(f['passed'] for f in outcomes)}/{len(outcomes)}; "
-               f"Table 2 (PFC2D peer) median |relative error| penetration {med[OUTPUTS[0]]:.0%}, downhill "
+               f"Table 2 (PFC2D peer) held {sum(not t['collapsed'] for t in table)}/{len(table)} (PFC2D 6/6), "
+               f"median |relative error| penetration {med[OUTPUTS[0]]:.0%}, downhill "
                f"{med[OUTPUTS[1]]:.0%}; findings {sum(f['passed'] for f in findings)}/{len(findings)}; "
                f"plausibility {sum(p['passed'] for p in plaus)}/{len(plaus)}")
     hashes = sorted({str(v.get("model_hash")) for v in results.values()})
@@ -195,6 +200,7 @@ def evaluate(results: dict, resolution: str, slice_model: str = "B", coarse: str
             "slice_parameter": results["PFC-T2-1"].get("slice_parameter"), "rows": rows, "table2": table,
             "median_abs_rel_error": med, "outcomes": outcomes, "findings": findings, "plausibility": plaus,
             "score": {"passed": n_pass, "passed_not_trivial": n_real, "of": n_all,
+                      "table2_held": int(sum(not t["collapsed"] for t in table)),
                       "table2_median": float(np.mean(list(med.values())))},
             "summary": summary, "block_note": BLOCK_NOTE, "model_hash": results["PFC-T2-1"].get("model_hash"),
             "model_hashes": hashes,
@@ -216,11 +222,21 @@ def _state(out: dict) -> str:
 
 def choose_default(reports: dict) -> tuple[str, str]:
     """The slice model that validates better: more checks passed that do not merely restate a
-    collapse, then the smaller Table 2 error (the one quantitative comparison left when no model
-    holds the full-scale outcomes)."""
-    best = max(reports, key=lambda m: (reports[m]["score"]["passed_not_trivial"], -reports[m]["score"]["table2_median"]))
+    collapse, then more Table 2 cases held (all six held in PFC2D), then the smaller Table 2
+    error (the one quantitative comparison left when no model holds the full-scale outcomes) —
+    but only where some Table 2 case held: the displacements of runs that all collapsed rank
+    nothing, and the tie goes to the order of config.SLICE_MODELS (DESIGN's B, C, then D)."""
+    order = list(SLICE_MODELS)
+
+    def key(m):
+        sc = reports[m]["score"]
+        held = sc.get("table2_held", 0)
+        return sc["passed_not_trivial"], held, -sc["table2_median"] if held else 0.0, -order.index(m)
+
+    best = max(reports, key=key)
     why = "; ".join(f"{m}: {r['score']['passed_not_trivial']} non-trivial of {r['score']['passed']}/{r['score']['of']} "
-                    f"checks passed, Table 2 mean median error {r['score']['table2_median']:.0%}"
+                    f"checks passed, Table 2 held {r['score'].get('table2_held', 0)}/6, mean median error "
+                    f"{r['score']['table2_median']:.0%}"
                     for m, r in reports.items())
     return best, f"{best} validates better ({why})"
 

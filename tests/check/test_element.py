@@ -73,8 +73,9 @@ def test_direct_shear_holds_normal_stress(shear_curve):
     assert apparent_friction(shear_curve) > 0.05
 
 
-@pytest.mark.xfail(reason="the fill-on-geogrid residual friction is still ~0.15–0.17, not 0.30: the fill's own "
-                          "residual strength caps it (fill.json status)", strict=False)
+@pytest.mark.xfail(reason="on this 1.0 × 0.3 m box (3–5 fill disks under the platen) the residual is 0.14–0.19 "
+                          "(seeds 0, 1); the fit's 1.5 × 0.45 m box gives 0.28–0.29 with the shipped contact "
+                          "friction 0.27 (fill.json interface.refit): a box-size effect, not the fill", strict=False)
 def test_direct_shear_apparent_friction_near_target(shear_curve):
     # residual tau/sigma_n within 0.06 of 0.46×0.65 on a 1 m box (the fit's 1.5 m box is to hold
     # it within 0.03): fewer chain contacts, and the residual window is one chain pitch, over

@@ -31,6 +31,8 @@ MIN_TIME_S = 0.25      # never stop before this much impact time [s]
 # geogrids ruptured in COLLAPSE_RUPTURED_LAYERS layers (broken bonds never heal: collapsed).
 # A run that stopped on a verdict reports the displacements of that moment, not residual
 # ones; those rows are limit-state rows, which the design laws leave out (design/laws.py).
+# A departure from DESIGN §6, which ends a run at rest or at its maximum time only: a collapse
+# that is certain is not simulated to its end (3 s cost 40 s; the verdict is known at 0.25 s).
 ENDED_BY = ("rest", "escape", "rupture", "max_time")
 # History records (block velocity → impact force and duration, metrics.impact_force): every
 # RECORD_FINE_S during the first RECORD_FINE_UNTIL_S of the impact, so that the force's 5 ms

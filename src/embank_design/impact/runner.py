@@ -144,7 +144,6 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     a_dn = math.radians(g.downhill_face_deg)
     n_out = np.array([math.sin(a_dn), math.cos(a_dn)])
     escaped = [False]
-    settled = [False]
     t_start = model.time_s
 
     def record(m) -> None:
@@ -162,9 +161,8 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
                 (c.y[clump] > y_top and c.x[clump] > 0.5 * (g.uphill_face_x(g.height_m) + g.downhill_face_x(g.height_m))):
             escaped[0] = True
 
-    grid_bonds = np.nonzero(built.bond_role == ROLE_GEOGRID)[0]
-    grid_intact0 = model.bonds.broken[grid_bonds] == 0
-    ended_by = ["max_time"]
+    ended_by = ["max_time"]   # one of ENDED_BY; "rest" is what `settled` means
+    broken_at_start = model.bonds.broken.copy()   # this impact's rupture, not earlier impacts'
 
     # diagnostic runs (regional ledger, snapshot sequences) want the whole story, not the verdict
     stop_on_verdict = not (region_ledger or snapshot_times)
@@ -174,8 +172,7 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
             return None
         if escaped[0]:
             return "escape"
-        newly = grid_intact0 & (m.bonds.broken[grid_bonds] != 0)
-        if len(np.unique(built.bond_layer[grid_bonds[newly]])) >= metrics.COLLAPSE_RUPTURED_LAYERS:
+        if _ruptured_layers(built, m.bonds.broken, broken_at_start) >= metrics.COLLAPSE_RUPTURED_LAYERS:
             return "rupture"
         return None
 
@@ -195,7 +192,6 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
                      ("bond_breakage", e["bond_breakage"]), ("elastic", e["elastic"])):
             hist[k].append((hist["t"][-1], v / e_in))
         if e["kinetic"] < REST_FRACTION * e_in and _block_in_contact(m, members, member_r):
-            settled[0] = True
             ended_by[0] = "rest"
             return True
         fixed = verdict_fixed(m)
@@ -241,7 +237,7 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     fine = max(1, round(RECORD_FINE_S / model.dt))
     t_fine = min(RECORD_FINE_UNTIL_S, case.max_time_s)
     model.run(time_s=t_fine, chunk=fine, on_chunk=record, until=at_rest)
-    if not (settled[0] or ended_by[0] != "max_time") and model.time_s - t_start < case.max_time_s:
+    if ended_by[0] == "max_time" and model.time_s - t_start < case.max_time_s:
         coarse = max(1, round(RECORD_COARSE_S / model.dt))
         model.run(time_s=case.max_time_s - (model.time_s - t_start), chunk=coarse, on_chunk=record, until=at_rest)
 
@@ -256,13 +252,14 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     role = built.bond_role
     n_grid = int(np.sum(newly & (role == ROLE_GEOGRID)))
     n_face = int(np.sum(newly & np.isin(role, (ROLE_FACING, ROLE_ANCHOR))))
-    layers = np.unique(built.bond_layer[newly & (role == ROLE_GEOGRID)])
+    n_ruptured = _ruptured_layers(built, model.bonds.broken, bonds_before)
     t = np.asarray(hist["t"])
     v_in = np.asarray(hist["bvx"]) * n_in[0] + np.asarray(hist["bvy"]) * n_in[1]
     f_peak, duration, t_end_pen = metrics.impact_force(t, np.asarray(hist["bvx"]), np.asarray(hist["bvy"]), v_in,
                                                        sblock.mass_per_m_kg, model.g)
     sp = g.thickness_at(case.impact_height_m)
-    stopped = (not escaped[0]) and settled[0]
+    settled = ended_by[0] == "rest"
+    stopped = (not escaped[0]) and settled
     elastic0 = model._ref["elastic"]
     out = {
         "uphill_penetration_m": pen,
@@ -273,11 +270,11 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
         "broken_bonds_geogrid": n_grid,
         "broken_bonds_facing": n_face,
         "broken_bonds_soil": int(np.sum(newly & (role == ROLE_SOIL))),
-        "ruptured_layers": int(len(layers)),
+        "ruptured_layers": n_ruptured,
         "block_stopped": bool(stopped),
-        "settled": bool(settled[0]),
+        "settled": settled,
         "ended_by": ended_by[0],
-        "collapsed": bool(metrics.is_collapsed(stopped, sp, pen, down, len(layers))),
+        "collapsed": bool(metrics.is_collapsed(stopped, sp, pen, down, n_ruptured)),
         "max_impact_force_N_per_m": f_peak,
         "impact_force_kN": f_peak * sblock.width_m / 1e3,
         "impact_duration_s": duration,
@@ -323,6 +320,12 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     history = {k: np.asarray(v) for k, v in hist.items()}
     history["snapshots"] = snaps
     return ImpactRun(case, built, out, before, after, history, broken_xy)
+
+
+def _ruptured_layers(built: Built, broken: np.ndarray, broken_before: np.ndarray) -> int:
+    """Layers whose geogrid has a bond broken that was intact in `broken_before`."""
+    newly = (broken != 0) & (broken_before == 0) & (built.bond_role == ROLE_GEOGRID)
+    return int(len(np.unique(built.bond_layer[newly])))
 
 
 def _spread(built: Built, case: CaseSpec, sblock) -> None:

@@ -25,3 +25,41 @@ def test_preparation_breaks_no_bond_even_after_a_stiffness_change():
     # run the stiffness never changes at preparation (it is a build field of the cache key).
     n_soil = int((built.bond_role == 0).sum())
     assert built.info["prep_broken_bonds"] <= 0.02 * n_soil
+
+
+def test_built_section_keeps_no_stray_grain():
+    """A grain thrown off during construction is removed (builder 12): before, Meano seed 0 kept
+    one falling past x = -94 m at 37 m/s, so its impacts could never come to rest. Every disk of
+    the finished section is on the foundation's span and above its top; the ground wall runs
+    past the foundation, so a grain thrown off at impact lands."""
+    import numpy as np
+
+    from embank_design.embankment import builder
+
+    built = get_built(TINY, 0, load())
+    d = built.model.disks
+    g = TINY.geometry
+    assert not builder.stray_disks(built.model, g.base_width_m, g.height_m, 0.0).any()
+    assert len(built.layer) == len(d.x) and len(built.bond_role) == len(built.model.bonds.i)
+    w = built.model.walls
+    ground = np.argmin(np.minimum(w.y0, w.y1))
+    assert min(w.x0[ground], w.x1[ground]) < -builder.BASE_MARGIN_UPHILL_M - 10.0
+    assert max(w.x0[ground], w.x1[ground]) > g.base_width_m + builder.BASE_MARGIN_M + 10.0
+
+
+def test_stray_disks_flags_only_lost_fill_grains():
+    import numpy as np
+
+    from embank_design.dem import state as st
+    from embank_design.embankment import builder
+
+    model = get_built(TINY, 0, load()).model
+    d = model.disks
+    soil = np.nonzero(d.group == st.GROUP_SOIL)[0]
+    g = TINY.geometry
+    assert not builder.stray_disks(model, g.base_width_m, g.height_m, 0.05).any()
+    d.x[soil[0]], d.y[soil[0]] = -94.0, -73.0          # the Meano seed 0 grain
+    d.x[soil[1]] = g.base_width_m + builder.BASE_MARGIN_M + 0.5
+    d.y[soil[2]] = g.height_m + 3.0
+    stray = builder.stray_disks(model, g.base_width_m, g.height_m, 0.05)
+    assert set(np.nonzero(stray)[0]) == {soil[0], soil[1], soil[2]}

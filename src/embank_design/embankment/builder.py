@@ -35,7 +35,7 @@ from embank_design.embankment.chains import add_chain, chain_bond_parameters, po
 from embank_design.embankment.materials import MaterialSet
 from embank_design.embankment.resolution import preset
 
-BUILDER_VERSION = "11"
+BUILDER_VERSION = "12"
 DRIFT_TEST_S = 1.0         # at-rest test of the finished section [s]
 CHAIN_MASS_SCALE = 4.0     # construction only: heavier chain disks allow a longer time step
 OVERFILL = 1.6             # height of the temporary formwork walls, in layer thicknesses
@@ -45,6 +45,8 @@ FINAL_SETTLE_FACTOR = 3.0   # the released embankment settles up to this many st
 LIFT_SETTLE_S = 0.4         # longest settling of one lift [s]
 BASE_MARGIN_M = 4.0        # the foundation extends this far beyond the downhill toe [m]
 BASE_MARGIN_UPHILL_M = 12.0  # ... and this far uphill: a rebounding block lands and comes to rest [m]
+GROUND_EXTENT_M = 60.0     # the ground wall runs this far beyond the foundation on both sides: a
+                           # grain thrown off the foundation lands instead of falling for ever [m]
 
 # bond roles (what a bond represents)
 ROLE_SOIL, ROLE_GEOGRID, ROLE_FACING, ROLE_ANCHOR = 0, 1, 2, 3
@@ -142,8 +144,20 @@ def add_foundation(model: Model, base_width_m: float, r_m: float) -> np.ndarray:
     x = np.arange(-BASE_MARGIN_UPHILL_M, base_width_m + BASE_MARGIN_M, 2.0 * r_m)
     idx = model.add_disks(x, np.full(len(x), -r_m), np.full(len(x), r_m), 2000.0, "soil", st.GROUP_OTHER,
                           fixed=True)
-    model.add_wall((-BASE_MARGIN_UPHILL_M, -2.0 * r_m), (base_width_m + BASE_MARGIN_M, -2.0 * r_m), "wall")
+    model.add_wall((-BASE_MARGIN_UPHILL_M - GROUND_EXTENT_M, -2.0 * r_m),
+                   (base_width_m + BASE_MARGIN_M + GROUND_EXTENT_M, -2.0 * r_m), "wall")
     return idx
+
+
+def stray_disks(model: Model, base_width_m: float, height_m: float, r_m: float) -> np.ndarray:
+    """Mask of the fill disks lost during construction: thrown beyond the foundation's ends, under
+    its top or far above the section. Such a grain (Meano, seed 0, before builder 12: one disk
+    falling past x = -94 m at 37 m/s) carries kinetic energy that never decays, so the impact
+    can never come to rest, and it stretches the cell grid over the whole flight."""
+    d = model.disks
+    out = ((d.x < -BASE_MARGIN_UPHILL_M) | (d.x > base_width_m + BASE_MARGIN_M)
+           | (d.y < -r_m) | (d.y > height_m + 2.0))
+    return out & (d.group == st.GROUP_SOIL)
 
 
 def _scale_mass(model: Model, index: np.ndarray, factor: float) -> None:
@@ -252,6 +266,7 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
     below = lay_geogrid(0.0, -1) if spec.reinforced else None
     grid_top = 2.0 * rc + 0.001 if spec.reinforced else 0.0   # top of the geogrid below this layer
     prev_tops = None
+    n_lost = 0
     for k in range(g.n_layers):
         y0, y1 = k * t_layer, (k + 1) * t_layer
         # facing (formwork) of this layer on both faces, held in place while the layer is built
@@ -295,11 +310,13 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
                 fill_top = float(np.percentile(d.y[soil] + d.r[soil], 90))
                 if fill_top > y1:
                     break
-        # trim to the layer top and re-settle
+        # trim to the layer top (and drop grains lost so far), then re-settle
         d = model.disks
         cut = (d.group == st.GROUP_SOIL) & (d.y + d.r > y1)
-        keep = ~cut
-        model.remove_disks(cut)
+        lost = stray_disks(model, g.base_width_m, g.height_m, res.soil_r_max_m) & ~cut
+        n_lost += int(np.sum(lost))
+        keep = ~(cut | lost)
+        model.remove_disks(~keep)
         layer_of[:] = [np.concatenate(layer_of)[keep]]
         side_of[:] = [np.concatenate(side_of)[keep]]
         facing_idx = [np.cumsum(keep)[f] - 1 for f in facing_idx]
@@ -333,6 +350,17 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
     model.release(release)
     settle(model, FINAL_SETTLE_FACTOR * res.settle_time_s, ratio=1e-3, v_rest_m_s=2e-3)
     broken_in_release = int(np.sum(model.bonds.broken[sb] == 1))
+    lost = stray_disks(model, g.base_width_m, g.height_m, res.soil_r_max_m)
+    if lost.any():  # thrown off in the release: their bonds go with them, before the final bonds
+        n_lost += int(np.sum(lost))
+        keep = ~lost
+        layer_of[:] = [np.concatenate(layer_of)[keep]]
+        side_of[:] = [np.concatenate(side_of)[keep]]
+        b = model.bonds
+        kept = keep[b.i] & keep[b.j]    # remove_disks keeps these bonds, in order
+        roles[:] = [np.concatenate(roles)[kept]]
+        bond_layers[:] = [np.concatenate(bond_layers)[kept]]
+        model.remove_disks(lost)
     # bonds at the final state: every touching fill pair without an intact bond gets one now,
     # at its present distance (no bond starts in tension), then a short re-settle
     sb2 = add_cohesion_bonds(model, mats)
@@ -354,6 +382,7 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
         "construction_kn_N_m": mats.soil_kn_N_m,
         "bonds_broken_in_release": broken_in_release,
         "bonds_reformed": int(len(sb2)),
+        "lost_disks": n_lost,
         **drift,
     }
     return built

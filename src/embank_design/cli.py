@@ -149,7 +149,7 @@ def simulate_command(
     resolution: Annotated[str, typer.Option(help="Disk-size preset: tiny, campaign, paper")] = "campaign",
     effect: Annotated[Optional[list[str]], typer.Option(help="Unmodelled effect NAME=STRENGTH (repeatable)")] = None,
     seed: Annotated[int, typer.Option(help="Packing seed")] = 0,
-    max_time: Annotated[float, typer.Option(help="Longest simulated impact time [s]")] = 3.0,
+    max_time: Annotated[float, typer.Option(help="Longest simulated impact time [s]")] = 5.0,  # config.DEFAULT_MAX_TIME_S
     slice_model: Annotated[str, typer.Option(help="3D block on the 2D slice (DESIGN §2): B equivalent block, "
                                                   "C side-shear slice")] = "B",
     slice_parameter: Annotated[Optional[float], typer.Option(

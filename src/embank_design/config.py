@@ -192,6 +192,14 @@ class BlockSpec:
         return (6.0 * self.mass_kg / (math.pi * self.density_kg_m3)) ** (1.0 / 3.0)
 
 
+# Longest simulated impact [s]. The section can throw the block up: at Meano (B, kappa = 20) it
+# rises 1.3 m in 0.5 s, falls back at 1 s, rolls down the uphill face and comes to rest at
+# 3.3-3.5 s (seeds 0 and 2); at 3 s it was still rolling, and the run counted as not stopped
+# (DESIGN §6: a run that reaches its maximum time with the block moving is not settled). Runs
+# end earlier at rest or on their verdict (impact/runner.py), so only slow settlers pay for it.
+DEFAULT_MAX_TIME_S = 5.0
+
+
 @dataclass(frozen=True)
 class CaseSpec:
     """One impact case: embankment, block, impact point, seed, effects.
@@ -213,7 +221,7 @@ class CaseSpec:
     seed: int = 0
     effects: tuple[tuple[str, float], ...] = ()
     impact_number: int = 1
-    max_time_s: float = 3.0
+    max_time_s: float = DEFAULT_MAX_TIME_S
     slice_model: str = "B"
     slice_parameter: float | None = None
 
@@ -258,7 +266,7 @@ def case_from_dict(d: dict) -> CaseSpec:
         seed=d.get("seed", 0),
         effects=tuple(tuple(e) for e in d.get("effects", ())),
         impact_number=d.get("impact_number", 1),
-        max_time_s=d.get("max_time_s", 3.0),
+        max_time_s=d.get("max_time_s", DEFAULT_MAX_TIME_S),
         slice_model=d.get("slice_model", "B"),
         slice_parameter=d.get("slice_parameter"),
     )

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from embank_design.config import SLICE_MODELS, BlockSpec, CaseSpec, EmbankmentSpec
+from embank_design.config import DEFAULT_MAX_TIME_S, SLICE_MODELS, BlockSpec, CaseSpec, EmbankmentSpec
 from embank_design.embankment.materials import MaterialSet, default_set
 
 TARGET = {"uphill_penetration_m": 0.6, "downhill_displacement_m": 0.17}
@@ -57,7 +57,7 @@ INCONSISTENCY = ("seed §2.2 says the block hit where the embankment was about 1
 
 
 def calibration_case(resolution: str = "campaign", seed: int = 0, slice_model: str = "B",
-                     slice_parameter: float | None = None, max_time_s: float = 3.0) -> CaseSpec:
+                     slice_parameter: float | None = None, max_time_s: float = DEFAULT_MAX_TIME_S) -> CaseSpec:
     return CaseSpec(embankment=EmbankmentSpec(resolution=resolution), block=CAL_BLOCK,
                     impact_height_m=CAL_IMPACT_HEIGHT_M, seed=seed, max_time_s=max_time_s,
                     slice_model=slice_model, slice_parameter=slice_parameter)

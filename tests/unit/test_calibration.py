@@ -117,3 +117,22 @@ def test_default_tie_without_a_held_table2_case_goes_to_design_order():
     none_held = dict(rep, score=dict(rep["score"], table2_held=0))
     smaller_error = dict(none_held, score=dict(none_held["score"], table2_median=0.01))
     assert choose_default({"B": none_held, "D": smaller_error})[0] == "B"
+
+
+def test_a_best_fit_that_holds_is_used_with_its_errors_and_one_that_fails_is_not():
+    """Out of tolerance but standing on every seed (B here: the law's footprint is 2x the
+    target everywhere in kappa's range shifted up): used, its status says so; C never holds."""
+    from embank_design.embankment.materials import structure_changes
+
+    def off(case, mats):
+        out = _law(case, mats)
+        if case.slice_model == "B":
+            out = dict(out, uphill_penetration_m=2.0 * out["uphill_penetration_m"] * case.slice_parameter / 6.0)
+        return out
+
+    rec = calibrate(seeds=(0, 1), base=SEED_TABLE1, max_evals=6, run_case=off, log=lambda m: None)
+    b, c = rec["slice_models"]["B"], rec["slice_models"]["C"]
+    assert not b["reached"] and b["usable"] and "used as the best fit" in b["status"]
+    assert not c["usable"]
+    assert set(structure_changes(rec)) == {"slice_kappa"}
+    assert rec["default_slice_model"] == "B" and "best fit of B used" in rec["status"]

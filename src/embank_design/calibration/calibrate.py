@@ -159,6 +159,9 @@ def fit_slice_model(slice_model: str, seeds, resolution: str, mats: MaterialSet,
                               collapsed=not crit["standing"]))
     crit["footprint"], crit["bulging"] = mean_checks["footprint"], mean_checks["bulging"]
     reached = all(crit.values())
+    # a best fit out of tolerance is still used when the section holds the calibration block on
+    # every seed (stopped, settled, standing): its errors are the model's, and they are stated
+    usable = reached or (crit["stopped"] and crit["settled"] and crit["standing"])
     p = best["parameter"]
     warning = None
     if p > PRIOR_WARNING_FACTOR * prior or p < prior / PRIOR_WARNING_FACTOR:
@@ -168,10 +171,11 @@ def fit_slice_model(slice_model: str, seeds, resolution: str, mats: MaterialSet,
     status = ("target reached" if reached else
               f"target NOT reached at the best {name} = {p:.3g}: fails {', '.join(failed)} (footprint "
               f"{mean_out['uphill_penetration_m']:.2f} m vs 0.6, bulging {mean_out['downhill_displacement_m']:.2f} m "
-              f"vs 0.17, {best['n_failed']}/{len(per_seed)} seeds not stopped/settled/standing)")
+              f"vs 0.17, {best['n_failed']}/{len(per_seed)} seeds not stopped/settled/standing)"
+              + ("; used as the best fit, with these errors" if usable and not reached else ""))
     return {
         "slice_model": slice_model, "parameter_name": name, "parameter": p, "range": [lo, hi], "prior": prior,
-        "reached": reached, "status": status, "criteria": crit, "warning": warning,
+        "reached": reached, "usable": usable, "status": status, "criteria": crit, "warning": warning,
         "achieved": mean_out, "per_seed": per_seed,
         "seed_spread": {k: _spread([o[k] for o in per_seed]) for k in TARGET},
         "misfit": best["misfit"], "model_hash": per_seed[0].get("model_hash"),
@@ -190,14 +194,18 @@ def calibrate(seeds=(0, 1, 2), resolution: str = "campaign", slice_models=("B", 
     fits = {m: fit_slice_model(m, seeds, resolution, mats, max_evals, workers=workers, run_case=run_case, log=log)
             for m in slice_models}
     reached = [m for m, f in fits.items() if f["reached"]]
+    usable = [m for m, f in fits.items() if f["usable"]]
     overall = (f"target reached by slice model(s) {', '.join(reached)}" if reached
-               else "target NOT reached by any slice model")
+               else "target NOT reached by any slice model" + (
+                   f"; best fit of {', '.join(usable)} used (the section holds the block on every seed; "
+                   f"footprint and bulging out of tolerance)" if usable else ""))
     payload = model_payload(calibration_case(resolution), mats)
     return {
         "status": overall,
         "slice_models": fits,
-        "default_slice_model": reached[0] if len(reached) == 1 else (reached[0] if reached else "B"),
-        "default_note": "validation (embankment-design validate) picks the default among the models that reached the target",
+        "default_slice_model": (reached or usable or ["B"])[0],
+        "default_note": ("validation (embankment-design validate) picks the default among the models that "
+                         "reached the target, else among the usable best fits"),
         "fill_status": status.get("fill"),
         "materials": mats.to_dict(),
         "material_hash": _short_hash(payload["materials"]),
@@ -224,15 +232,20 @@ def _spread(values: list) -> dict:
     return {"mean": mean, "sd": sd, "min": min(values), "max": max(values), "n": n}
 
 
+def _used(fit: dict) -> bool:
+    return bool(fit.get("reached") or fit.get("usable"))
+
+
 def write_calibration(record: dict, data_dir: Path, package_copy: bool = True) -> list[Path]:
     """Write data/calibration/calibration.json and (by default) the packaged copy — the packaged
-    copy only when some slice model reached the target: a failed calibration is recorded in
-    data/, never shipped as the default (an old packaged copy is removed)."""
+    copy only when some slice model reached the target or holds the block on every seed (a usable
+    best fit, shipped with its errors): a calibration whose section fails is recorded in data/,
+    never shipped as the default (an old packaged copy is removed)."""
     from embank_design.design.basis import write_laws  # the same atomic JSON writer
 
     paths = [Path(data_dir) / "calibration" / "calibration.json"]
     packaged = Path(__file__).resolve().parents[1] / "basis" / "calibration.json"
-    if package_copy and any(f.get("reached") for f in record.get("slice_models", {}).values()):
+    if package_copy and any(_used(f) for f in record.get("slice_models", {}).values()):
         paths.append(packaged)
     elif package_copy:
         packaged.unlink(missing_ok=True)

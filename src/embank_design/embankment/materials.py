@@ -134,11 +134,12 @@ def _fill_changes(data: dict) -> dict:
 
 
 def structure_changes(calibration: dict) -> dict:
-    """Slice parameters a calibration record sets: only those of slice models that reached the
-    target (a failed calibration is recorded, never used)."""
+    """Slice parameters a calibration record sets: those of slice models that reached the target
+    or whose best fit holds the block on every seed (`usable`; its errors are in its status). A
+    calibration whose section fails is recorded, never used."""
     changes = {}
     for name, fit in calibration.get("slice_models", {}).items():
-        if fit.get("reached") and name in SLICE_MODELS:
+        if (fit.get("reached") or fit.get("usable")) and name in SLICE_MODELS:
             changes[f"slice_{SLICE_MODELS[name][0]}"] = float(fit["parameter"])
     return changes
 

@@ -37,7 +37,9 @@ def effective_slice_parameter(case: config.CaseSpec, mats: MaterialSet) -> float
 
 def model_payload(case: config.CaseSpec, mats: MaterialSet, kernel_hash: str | None = None) -> dict:
     """What `model_hash` hashes (plain JSON-ready dict)."""
-    physical = {k: v for k, v in mats.to_dict().items() if k not in LABEL_FIELDS}
+    # the slice fields of the set are hashed as the effective parameter below, not as where it
+    # came from: a case naming kappa = 20 and the set calibrated at 20 are the same model
+    physical = {k: v for k, v in mats.to_dict().items() if k not in LABEL_FIELDS and not k.startswith("slice_")}
     return {
         "materials": physical,
         "slice_model": case.slice_model,

@@ -511,8 +511,11 @@ def fit_command(
         typer.echo(f"E_crit refinement: {ref['runs']} extra runs of a budget of {ref['budget']}; "
                    f"{'all brackets within tolerance' if ref['converged'] else 'brackets still open'}")
     pending = len(laws["critical"]["pending_refinement"])
+    stale = laws["campaign"].get("n_rows_stale", 0)
     typer.echo(f"fitted campaign {name!r} ({laws['campaign']['n_rows_used']} rows used of "
-               f"{laws['campaign']['n_rows']}, sha256 {laws['campaign']['sha256']}); "
+               f"{laws['campaign']['n_rows']} of the current model"
+               + (f", {stale} stale rows of another model left out" if stale else "")
+               + f", sha256 {laws['campaign']['sha256']}); "
                f"{len(laws['groups'])} groups; {pending} critical-energy brackets still wider than "
                f"{laws['critical']['rel_tol']:.0%}")
     for p in written:

@@ -95,3 +95,27 @@ def test_collapsed_runs_are_left_out_of_the_lines(laws):
     for g in laws["groups"]:
         assert g["n_used"] <= g["n_runs"]
     assert any(g["n_used"] < g["n_runs"] for g in laws["groups"])
+
+
+def test_fit_uses_only_rows_of_the_current_model(tmp_path):
+    """Rows of another model (an older calibration, builder or kernel) stay in the CSV but are
+    left out of the laws; without a grid spec beside the CSV every row is used."""
+    import shutil
+    from pathlib import Path
+
+    import pandas as pd
+
+    from embank_design.campaign.grid import load_campaign
+    from embank_design.campaign.rows import current_model_hash
+    from embank_design.design.fit import current_rows
+
+    toml = tmp_path / "tiny.toml"
+    shutil.copy(Path(__file__).resolve().parents[2] / "data" / "campaigns" / "tiny.toml", toml)
+    now = current_model_hash(load_campaign(toml).cases[0].case)
+    csv = tmp_path / "tiny.csv"
+    pd.DataFrame({"case_id": ["a", "b", "c"], "model_hash": [now, "0123456789ab", now],
+                  "energy_kJ": [500.0, 1000.0, 2000.0]}).to_csv(csv, index=False)
+    table, current, n_stale = current_rows(csv, toml)
+    assert list(table["case_id"]) == ["a", "c"] and current == [now] and n_stale == 1
+    table, current, n_stale = current_rows(csv, tmp_path / "absent.toml")
+    assert len(table) == 3 and n_stale == 0

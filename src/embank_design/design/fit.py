@@ -67,6 +67,23 @@ def build_laws(table, campaign: str = "", campaign_hash: str = "", calibration: 
     }
 
 
+def current_rows(csv_path: Path, toml: Path):
+    """The campaign's rows of the current model: (DataFrame, model hashes, rows dropped). Rows of
+    another model (stale: an older calibration, builder or kernel) are left out of the laws; with
+    no grid spec beside the CSV every row is used."""
+    import pandas as pd
+
+    table = pd.read_csv(csv_path)
+    if not toml.is_file() or "model_hash" not in table:
+        return table, [], 0
+    from embank_design.campaign.grid import load_campaign
+    from embank_design.campaign.rows import current_model_hash
+
+    current = sorted({current_model_hash(p.case) for p in load_campaign(toml).cases})
+    fresh = table["model_hash"].astype(str).isin(current)
+    return table[fresh].reset_index(drop=True), current, int((~fresh).sum())
+
+
 def fit_campaign(name: str = "default", data_dir: str | Path = "data", package_copy: bool = True,
                  refine_budget: int = 0, workers: int | None = None,
                  scheduler: str | None = None) -> tuple[dict, list[Path]]:
@@ -88,11 +105,14 @@ def fit_campaign(name: str = "default", data_dir: str | Path = "data", package_c
         run_cases = make_case_runner(name, workers=workers, scheduler=scheduler, data_dir=data_dir)
         res = refine_critical_energies(csv_path, run_cases, refine_budget)
         refinement = {"budget": refine_budget, "runs": res.runs, "converged": res.converged, "log": res.log}
-    laws = build_laws(csv_path, name, file_hash(csv_path), calibration_set(data_dir))
+    toml = data_dir / "campaigns" / f"{name}.toml"
+    table, current, n_stale = current_rows(csv_path, toml)
+    laws = build_laws(table, name, file_hash(csv_path), calibration_set(data_dir))
     if refinement:
         laws["critical"]["refinement"] = refinement
-    toml = data_dir / "campaigns" / f"{name}.toml"
     if toml.is_file():
         laws["campaign"]["grid_sha256"] = file_hash(toml)
+    laws["campaign"]["model_hashes"] = current
+    laws["campaign"]["n_rows_stale"] = n_stale
     targets = [data_dir / "laws.json"] + ([package_basis_path()] if package_copy else [])
     return laws, write_laws(laws, targets)

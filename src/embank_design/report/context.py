@@ -166,14 +166,70 @@ def gap_block(docs: list[tuple[str, dict]]) -> dict:
     return {"available": True, "text": f"{len(rows)} diagnosis file(s)", "rows": rows}
 
 
+SLICE_WORDS = {
+    "B": "equivalent block: the 1 m slice carries the block's mass spread over an activated length "
+         "L = kappa × block size (mass m/L per metre, at the block's real density)",
+    "C": "side-shear slice: the block's true section on a slice one block wide, each fill disk held "
+         "out of plane by the fill beside it",
+    "D": "spreading slice: the slice widens away from the impact at a spreading angle",
+}
+
+
+def model_block(calibration: dict | None, validation: dict | None) -> dict:
+    """The model behind the laws, in plain words: slice model and parameter (DESIGN §2), the fill's
+    element calibration, the structure calibration on MEANO-1 and the validation."""
+    from embank_design.embankment.materials import default_set
+
+    mats, status = default_set()
+    sm = status.get("default_slice_model", "B")
+    rows = []
+    fit = ((calibration or {}).get("slice_models") or {}).get(sm)
+    if fit:
+        name = fit.get("parameter_name", "parameter")
+        rows.append(["Slice model (DESIGN §2)", f"{sm}, {SLICE_WORDS.get(sm, '')}; {name} = "
+                     f"{fit['parameter']:.3g} (range {fit['range'][0]:g}–{fit['range'][1]:g}, prior "
+                     f"{fit['prior']:g})"])
+        ach = fit.get("achieved", {})
+        rows.append(["Structure calibration (MEANO-1: footprint 0.60 m, bulging 0.17 m)",
+                     f"{'reached' if fit.get('reached') else 'NOT reached'}: footprint "
+                     f"{ach.get('uphill_penetration_m', float('nan')):.2f} m, bulging "
+                     f"{ach.get('downhill_displacement_m', float('nan')):.2f} m over "
+                     f"{len(fit.get('per_seed', []))} packing seeds"
+                     + ("; used as the best fit, its errors carry into every prediction"
+                        if fit.get("usable") and not fit.get("reached") else "")])
+        if fit.get("warning"):
+            rows.append(["Warning", str(fit["warning"])])
+    else:
+        rows.append(["Slice model (DESIGN §2)", f"{sm} at its prior (no structure calibration recorded)"])
+    rows.append(["Fill (element tests)", str(status.get("fill", "?"))])
+    if validation:
+        for o in validation.get("outcomes", []):
+            rows.append([str(o["name"]), ("pass" if o["passed"] else "FAIL") + f" ({o.get('numbers', '')})"])
+        t2 = validation.get("table2") or []
+        if t2:
+            held = sum(not r.get("collapsed") for r in t2)
+            med = validation.get("median_abs_rel_error") or {}
+            rows.append(["PFC2D peer runs (seed Table 2)", f"{held} of {len(t2)} held (PFC2D: all); median "
+                         f"|error| penetration {100 * med.get('uphill_penetration_m', float('nan')):.0f} %, "
+                         f"downhill {100 * med.get('downhill_displacement_m', float('nan')):.0f} %"
+                         if med else f"{held} of {len(t2)} held (PFC2D: all)"])
+    calibrated = bool(fit and fit.get("reached"))
+    text = ("The model is calibrated and validated as below." if calibrated else
+            "The model is NOT calibrated within its targets: the structure parameter is the best fit on "
+            "the Meano test, and the numbers below say how far it is off. Treat every figure of this "
+            "report as a preliminary estimate with that error.")
+    return {"text": text, "rows": rows, "calibrated": calibrated}
+
+
 LIMITATIONS = (
     "Preliminary design only: the answer comes from laws fitted to 2D DEM runs, not from a "
     "site-specific analysis; a definitive design needs site-specific checks and, for high "
     "consequence, site-specific DEM runs.",
-    "Plane strain: a 1 m slice carries the full block mass (DESIGN §2); lateral load spreading "
-    "and end effects are not modelled.",
-    "The DEM soil is calibrated on one full-scale test (Meano, 0.6 m footprint, 0.17 m bulging) "
-    "and compared with one peer-code run; other fills, geogrids and facings are predictions.",
+    "Plane strain: the 3D block is mapped onto a 1 m slice by the slice model below (DESIGN §2); "
+    "end effects and spreading other than the slice model's are not modelled.",
+    "The DEM fill is calibrated on element tests and its one structure parameter on one full-scale "
+    "test (Meano, 0.6 m footprint, 0.17 m bulging), and compared with one peer code (PFC2D, seed "
+    "Table 2); other fills, geogrids and facings are predictions.",
     "Single impact on an intact section; repeated impacts, block rotation and rebound are "
     "not part of the checks.",
     "Foundation, bearing capacity and global stability are not computed.",
@@ -183,6 +239,7 @@ LIMITATIONS = (
 
 def build_context(sizing: dict, site: Site, *, figures: dict[str, str] | None = None,
                   charts: list[dict] | None = None, validation: dict | None = None,
+                  calibration: dict | None = None,
                   gap: list[tuple[str, dict]] | None = None, provenance: list[list[str]] | None = None,
                   date: str = "", multi_impact_basis: bool = False, version: str = "") -> dict:
     """Everything the report template prints, as strings and lists of strings."""
@@ -220,6 +277,7 @@ def build_context(sizing: dict, site: Site, *, figures: dict[str, str] | None = 
         "figures": {"section": None, "parity": None} | (figures or {}),
         "charts": charts or [],
         "validation": validation_block(validation),
+        "model": model_block(calibration, validation),
         "gap": gap_block(gap or []),
         "checklist": items,
         "limitations": list(LIMITATIONS),

@@ -401,6 +401,10 @@ def campaign_run(
              "this process" if workers == 0 else f"{workers or os.cpu_count()} local workers")
     typer.echo(f"campaign {camp.name}: {len(camp.cases)} cases, {len(camp.skipped)} skipped as "
                f"implausible; running on {where} -> {store.path}")
+    import resource
+    import time
+
+    t0 = time.perf_counter()
     try:
         report = run_campaign(camp, store, fn, workers, scheduler, limit, show_progress=True)
     except OSError as exc:
@@ -411,6 +415,10 @@ def campaign_run(
                + (f", {report.pending_left} left by --limit" if report.pending_left else "")
                + (f"; {report.stale} of the cases run replaced stale rows (another model)"
                   if report.stale else ""))
+    cpu = sum(getattr(resource.getrusage(w), a) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
+              for a in ("ru_utime", "ru_stime"))
+    typer.echo(f"wall {(time.perf_counter() - t0) / 60:.1f} min, CPU {cpu / 60:.1f} min"
+               + ("" if scheduler is None else " (this machine only; the cluster's CPU is not counted)"))
     for cid, err in report.failed:
         typer.echo(f"failed: {cid}: {err}", err=True)
     if report.failed:
@@ -439,6 +447,26 @@ def campaign_status_command(
         typer.echo(json.dumps(status_dict(st), indent=2))
     else:
         typer.echo("\n".join(status_lines(st)))
+
+
+@campaign_app.command("prune")
+def campaign_prune_command(
+    name: _CAMPAIGN_NAME = "default",
+    data_dir: _DATA_DIR = None,
+) -> None:
+    """Delete the stale rows of a campaign (computed with another model than the current one),
+    so that the CSV holds one model's design basis."""
+    from embank_design.campaign.status import campaign_status
+    from embank_design.campaign.store import StoreError
+
+    camp, store = _campaign_open(name, data_dir)
+    try:
+        st = campaign_status(camp, store)
+        n = store.prune(st.stale)
+    except StoreError as exc:
+        fail(str(exc))
+    typer.echo(f"campaign {camp.name}: deleted {n} stale rows (another model than "
+               f"{', '.join(st.model_hashes)}); {len(st.done)} current rows kept ({store.path})")
 
 
 # --- design: size --------------------------------------------------------------------------------

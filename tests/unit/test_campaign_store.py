@@ -144,3 +144,16 @@ def test_a_crash_during_a_write_leaves_the_previous_file_intact(tmp_path, monkey
         store.add([case_row(b, _result(b))])
     assert store.path.read_bytes() == before
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_prune_deletes_stale_rows_and_gives_back_plain_ids(tmp_path):
+    store = ResultStore(tmp_path / "x.csv")
+    old, new, other = _case(seed=0), _case(seed=1), _case(seed=2)
+    store.add([case_row(old, _result(old), "same")])
+    store.add([case_row(new, _result(new), "same")])     # clashes: gets a suffix
+    store.add([case_row(other, _result(other), "other")])
+    assert store.prune(["same"]) == 1
+    ids = {r["case_id"] for r in store.rows().values()}
+    assert ids == {"same", "other"}
+    assert store.rows()[config.spec_hash(new)]["case_id"] == "same"
+    assert store.prune([]) == 0 and len(store.rows()) == 2

@@ -107,6 +107,26 @@ class ResultStore:
                 rows[h] = {**r, "case_id": f"{r['case_id']}-{h[:6]}"} if clash else r
             self._write(list(rows.values()))
 
+    def prune(self, stale_case_ids) -> int:
+        """Delete the rows of `stale_case_ids`, atomically; a case id that `add` had suffixed
+        with its hash (a clash with a row now deleted) gets its plain id back. Returns the number
+        of rows deleted."""
+        stale = set(stale_case_ids)
+        with self._locked():
+            self._remove_stale_temps()
+            rows = [r for r in self.rows().values() if r["case_id"] not in stale]
+            n = len(self.rows()) - len(rows)
+            taken = {r["case_id"] for r in rows}
+            for r in rows:
+                cid, h = r["case_id"], r["spec_hash"]
+                plain = cid[:-7]
+                if cid.endswith(f"-{h[:6]}") and plain not in taken:
+                    taken.discard(cid)
+                    taken.add(plain)
+                    r["case_id"] = plain
+            self._write(rows)
+        return n
+
     def _write(self, rows: list[dict]) -> None:
         fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.name}.", suffix=".tmp")
         try:

@@ -68,11 +68,18 @@ def test_size_table_shows_factors_assumptions_checks_and_estimates(data_dir):
         assert needle in out, needle
 
 
-def test_size_beyond_the_grid_warns_loudly(data_dir):
+def test_size_beyond_the_basis_energies_exits_2_with_the_largest_covered(data_dir):
     laws = str(data_dir / "laws.json")
     res = runner.invoke(app, ["size", "--energy", "20000", "--mass", "20000", "--laws", laws])
+    assert res.exit_code == 2 and "beyond the design basis" in res.output
+    assert "largest characteristic energy covered" in res.output
+
+
+def test_size_outside_the_basis_in_mass_warns_loudly(data_dir):
+    laws = str(data_dir / "laws.json")
+    res = runner.invoke(app, ["size", "--energy", "1000", "--mass", "1000", "--laws", laws])
     assert res.exit_code == 0 and "EXTRAPOLATION" in res.output
-    res = runner.invoke(app, ["size", "--energy", "20000", "--mass", "20000", "--json", "--laws", laws])
+    res = runner.invoke(app, ["size", "--energy", "1000", "--mass", "1000", "--json", "--laws", laws])
     assert json.loads(res.stdout)["extrapolation"] is True
 
 

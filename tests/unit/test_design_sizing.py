@@ -66,10 +66,8 @@ def test_higher_energy_never_gives_a_smaller_section(laws, options):
 def test_inside_the_grid_is_not_flagged_and_beyond_it_is(laws):
     inside = size_embankment(SizingInput(1000e3, mass_kg=8700.0, impact_height_m=2.4), laws)
     assert inside["extrapolation"] is False and inside["extrapolation_reasons"] == []
-    beyond = size_embankment(SizingInput(20000e3, mass_kg=20000.0, impact_height_m=2.4), laws)
-    assert beyond["extrapolation"] is True
-    assert any("design energy" in s for s in beyond["extrapolation_reasons"])
-    assert beyond["warnings"][0].startswith("EXTRAPOLATION")
+    with pytest.raises(SpecError, match="largest characteristic energy covered"):
+        size_embankment(SizingInput(20000e3, mass_kg=20000.0, impact_height_m=2.4), laws)
     light = size_embankment(SizingInput(1000e3, mass_kg=1000.0, impact_height_m=2.4), laws)
     assert any("design mass" in s for s in light["extrapolation_reasons"])
 

@@ -67,6 +67,28 @@ def build_laws(table, campaign: str = "", campaign_hash: str = "", calibration: 
     }
 
 
+def model_status() -> dict:
+    """The model the campaign ran (the default material set): slice model, its parameter, and
+    whether the structure calibration reached MEANO-1 (with the errors when not)."""
+    import json
+
+    from embank_design.embankment.materials import calibration_file, default_set
+
+    mats, status = default_set()
+    sm = status.get("default_slice_model", "B")
+    out = {"slice_model": sm, "fill": status.get("fill"), "structure": status.get("structure"),
+           "calibrated": False}
+    c = calibration_file()
+    fit = (json.loads(c.read_text()).get("slice_models", {}).get(sm) if c is not None else None) or {}
+    if fit:
+        ach = fit.get("achieved", {})
+        out.update(parameter_name=fit.get("parameter_name"), parameter=fit.get("parameter"),
+                   calibrated=bool(fit.get("reached")),
+                   footprint_m=ach.get("uphill_penetration_m"), bulging_m=ach.get("downhill_displacement_m"),
+                   target_footprint_m=0.6, target_bulging_m=0.17)
+    return out
+
+
 def current_rows(csv_path: Path, toml: Path):
     """The campaign's rows of the current model: (DataFrame, model hashes, rows dropped). Rows of
     another model (stale: an older calibration, builder or kernel) are left out of the laws; with
@@ -113,6 +135,7 @@ def fit_campaign(name: str = "default", data_dir: str | Path = "data", package_c
     if toml.is_file():
         laws["campaign"]["grid_sha256"] = file_hash(toml)
     laws["campaign"]["model_hashes"] = current
+    laws["model"] = model_status()
     laws["campaign"]["n_rows_stale"] = n_stale
     targets = [data_dir / "laws.json"] + ([package_basis_path()] if package_copy else [])
     return laws, write_laws(laws, targets)

@@ -20,7 +20,7 @@ def render_sizing(result: dict, console=None) -> None:
 
     con = console or Console()
     r = result
-    if r["extrapolation"] or not r["feasible"]:
+    if r["warnings"]:
         for w in r["warnings"]:
             con.print(Panel(f"[bold]{w}[/bold]", title="WARNING", style="bold red", box=box.HEAVY))
 

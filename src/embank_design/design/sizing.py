@@ -258,6 +258,15 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
                       density_kg_m3=inp.block_density_kg_m3)
     m_d, v_d, e_d_J = design_block(m_k, v_k, f)
     e_d = e_d_J * 1e-3
+    e_hi = (fam_entry.get("ranges", {}).get("energy_kJ") or [None, None])[1]
+    if e_hi is not None and e_d > e_hi * (1.0 + 1e-6):
+        # beyond the energies the campaign ran the laws say nothing about collapse: refuse, and
+        # say what is covered (other departures from the basis are flagged, see _extrapolation)
+        ratio = e_d / (inp.energy_J * 1e-3)
+        raise SpecError(f"energy_kJ={inp.energy_J * 1e-3:g} is beyond the design basis: its design energy "
+                        f"E_d = {e_d:.0f} kJ exceeds the largest energy the campaign covers for {fam} "
+                        f"({e_hi:g} kJ); the largest characteristic energy covered with these partial "
+                        f"factors is {e_hi / ratio:.0f} kJ")
     assumptions = [block_how]
     h_imp = inp.impact_height_m
     if h_imp is None:
@@ -288,6 +297,16 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
         inside = [c for c in passing if c["geometry"]["sp_over_h"] >= sp_h_min * (1 - 1e-9)]
         passing = inside or passing
     warnings = []
+    model = laws.get("model") or {}
+    if model and not model.get("calibrated"):
+        fp, bu = model.get("footprint_m"), model.get("bulging_m")
+        warnings.append(
+            f"MODEL NOT CALIBRATED within its targets: slice model {model.get('slice_model')} at its best fit "
+            f"{model.get('parameter_name', 'parameter')} = {model.get('parameter', float('nan')):.3g} on the "
+            f"Meano test"
+            + (f" (footprint {fp:.2f} m against 0.60 m, bulging {bu:.2f} m against 0.17 m)"
+               if fp is not None and bu is not None else "")
+            + ": a preliminary estimate with that error, see the report's model section")
     if passing:
         rec = passing[0]
     else:
@@ -340,6 +359,7 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
         "extrapolation": bool(extrap),
         "extrapolation_reasons": extrap,
         "warnings": warnings,
+        "model": model,
         "assumptions": assumptions,
         "alternatives": alternatives,
         "independent": independent,

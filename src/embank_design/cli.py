@@ -489,9 +489,12 @@ def size_command(
     limit_ultimate: Annotated[float, typer.Option(help="Ultimate limit of downhill displacement [m].")] = 0.50,
     penetration_fraction: Annotated[float, typer.Option(help="Allowed uphill penetration as a fraction of sp [-].")] = 0.5,
     laws: Annotated[Optional[str], typer.Option(help="Design basis file (default: the one shipped in the package).")] = None,
+    check_height: Annotated[Optional[float], typer.Option(help="Check this section instead of sizing one: its height [m] (with --check-base-width).")] = None,
+    check_base_width: Annotated[Optional[float], typer.Option(help="... and its base width [m]; faces from --face-angle (default 67).")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print one JSON object (DESIGN §12).")] = False,
 ) -> None:
-    """Preliminary sizing for a design block energy, from the DEM design basis (laws.json)."""
+    """Preliminary sizing for a design block energy, from the DEM design basis (laws.json); with
+    --check-height and --check-base-width, the checks of that section instead."""
     import json
 
     from embank_design.config import SpecError
@@ -500,7 +503,17 @@ def size_command(
     from embank_design.design.sizing import SizingInput, size_embankment
 
     try:
+        section = None
+        if (check_height is None) != (check_base_width is None):
+            raise SpecError("check_height and check_base_width go together: give both to check a section")
+        if check_height is not None:
+            from embank_design.config import GeometrySpec
+
+            a = 67.0 if face_angle is None else face_angle
+            section = GeometrySpec(height_m=check_height, base_width_m=check_base_width, uphill_face_deg=a,
+                                   downhill_face_deg=a, n_layers=max(1, round(check_height / 0.6)))
         inp = SizingInput(
+            section=section,
             energy_J=energy * 1e3, mass_kg=mass, velocity_m_s=velocity, shape=shape,
             reinforced=not unreinforced, impact_height_m=impact_height, freeboard_m=freeboard,
             face_angle_deg=face_angle,

@@ -110,3 +110,16 @@ def test_impact_height_above_any_buildable_embankment(laws):
 def test_missing_basis_is_a_clear_error(tmp_path):
     with pytest.raises(BasisMissing, match="embank-design fit"):
         load_laws(tmp_path / "laws.json")
+
+
+def test_a_given_section_is_checked_not_searched(laws):
+    from embank_design.config import GeometrySpec
+
+    sec = GeometrySpec(height_m=4.2, base_width_m=5.0, uphill_face_deg=67.0, downhill_face_deg=67.0, n_layers=7)
+    r = size_embankment(SizingInput(2250e3, mass_kg=5000.0, impact_height_m=3.0, section=sec), laws)
+    assert r["mode"] == "check"
+    assert r["geometry"]["base_width_m"] == pytest.approx(5.0) and r["geometry"]["height_m"] == pytest.approx(4.2)
+    assert r["feasible"] == all(c["passed"] for c in r["checks"])
+    thin = GeometrySpec(height_m=4.2, base_width_m=4.2, uphill_face_deg=67.0, downhill_face_deg=67.0, n_layers=7)
+    t = size_embankment(SizingInput(2250e3, mass_kg=5000.0, impact_height_m=3.0, section=thin), laws)
+    assert t["predicted"]["downhill_displacement_m"] >= r["predicted"]["downhill_displacement_m"]

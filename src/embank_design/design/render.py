@@ -44,7 +44,8 @@ def render_sizing(result: dict, console=None) -> None:
         con.print(f"  [italic]assumption:[/italic] {a}")
 
     g = r["geometry"]
-    t = Table(title=f"Recommended section ({'reinforced' if r['reinforced'] else 'unreinforced'})",
+    what = "Checked section" if r.get("mode") == "check" else "Recommended section"
+    t = Table(title=f"{what} ({'reinforced' if r['reinforced'] else 'unreinforced'})",
               box=box.SIMPLE_HEAVY)
     t.add_column("dimension"); t.add_column("value", justify="right")
     t.add_column("dimension"); t.add_column("value", justify="right")

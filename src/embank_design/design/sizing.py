@@ -40,6 +40,7 @@ class SizingInput:
     impact_height_m : passing height of the block above the base [m] (default 2.0 m)
     freeboard_m : height above the impact point [m] (default max(0.5 m, block radius))
     face_angle_deg : both face angles [deg] (default: the campaign's face angles)
+    section : an existing or proposed section to check at the design block (no search)
     """
 
     energy_J: float
@@ -55,6 +56,7 @@ class SizingInput:
     limit_downhill_sls_m: float = ck.LIMIT_DOWNHILL_SLS_M
     limit_downhill_uls_m: float = ck.LIMIT_DOWNHILL_ULS_M
     block_density_kg_m3: float = 2650.0
+    section: GeometrySpec | None = None   # check this section instead of searching for one
 
     def __post_init__(self) -> None:
         check_range("energy_kJ", self.energy_J * 1e-3, *ENERGY_RANGE_KJ, "kJ", low_open=True)
@@ -284,7 +286,10 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
         raise SpecError(f"impact_height_m={h_imp:g} m is outside the valid range (0, "
                         f"{MAX_HEIGHT_M - fb:g}] m: with freeboard {fb:.2f} m the section would exceed "
                         f"the buildable height {MAX_HEIGHT_M:g} m")
-    cands = candidates(inp, fam_entry, crit, h_imp, h_req, e_d, m_d)
+    if inp.section is not None:
+        cands = [evaluate(inp.section, h_imp, h_req, e_d, m_d, fam_entry, crit, inp)]
+    else:
+        cands = candidates(inp, fam_entry, crit, h_imp, h_req, e_d, m_d)
     if not cands:
         raise SpecError(f"impact_height_m={h_imp:g} m: no buildable section (height <= {MAX_HEIGHT_M:g} m, "
                         f"base <= 40 m) at face angles {_angles(inp, fam_entry)} deg")
@@ -311,7 +316,8 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
         rec = passing[0]
     else:
         rec = min(cands, key=lambda c: (c["max_utilisation"], c["geometry"]["area_m2"]))
-        warnings.append("NO candidate section passes every check (heights up to 3 layers above the "
+        warnings.append("the checked section FAILS at least one check (see Checks)" if inp.section is not None
+                        else "NO candidate section passes every check (heights up to 3 layers above the "
                         "minimum, crest up to 12 m): the least-utilised one is shown; consider a "
                         "different structure or a lower design energy")
     g = rec["geometry"]
@@ -356,6 +362,7 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
         "checks": rec["checks"],
         "governing_check": rec["governing_check"],
         "feasible": bool(passing),
+        "mode": "check" if inp.section is not None else "size",
         "extrapolation": bool(extrap),
         "extrapolation_reasons": extrap,
         "warnings": warnings,

@@ -32,7 +32,7 @@ def write_pictures(run: ImpactRun, out_dir: str | Path) -> list[Path]:
     xlim = (-1.5, g.base_width_m + 1.5)
     ylim = (-0.2, g.height_m + 0.8)
     paths = []
-    fig, axes = plt.subplots(2, 1, figsize=(FULL_WIDTH_IN, FULL_WIDTH_IN * 1.1))
+    fig, axes = plt.subplots(2, 1, figsize=(FULL_WIDTH_IN, FULL_WIDTH_IN * 1.1), layout="constrained")
     plot_before(axes[0], run.before, xlim, ylim)
     path = np.c_[run.history["bx"], run.history["by"]]
     plot_after(axes[1], run.before, run.after, run.broken_bonds_xy, path, xlim, ylim)
@@ -40,7 +40,7 @@ def write_pictures(run: ImpactRun, out_dir: str | Path) -> list[Path]:
     fig.savefig(p, dpi=200)
     plt.close(fig)
     paths.append(p)
-    fig, axes = plt.subplots(3, 1, figsize=(FULL_WIDTH_IN, FULL_WIDTH_IN * 1.2), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(FULL_WIDTH_IN, FULL_WIDTH_IN * 1.2), sharex=True, layout="constrained")
     plot_histories(axes, run.history)
     p = out / "time_histories.png"
     fig.savefig(p, dpi=160)

@@ -174,9 +174,15 @@ def sizing(data: ChartData, notes: list[str], mark: dict | None = None,
         notes.append(f"{len(table) - len(ok)} energies without a passing geometry left as gaps")
     fig, (ax,) = style.new_figure(aspect=0.6)
     plot_sizing_chart(ax, table, mark=mark)
-    if table["extrapolation"].fillna(False).astype(bool).any():
-        ex = table.loc[table["extrapolation"].fillna(False).astype(bool), "design_energy_kJ"]
-        ax.axvspan(ex.min(), ex.max(), color="#F3E0E0", zorder=0, label="extrapolation")
+    ok = ok.sort_values("design_energy_kJ")
+    flags = ok["extrapolation"].fillna(False).astype(bool).to_numpy()
+    if flags.any():
+        # shade each extrapolated point out to halfway to its neighbours (runs, not min..max)
+        e = ok["design_energy_kJ"].to_numpy(float)
+        mid = np.r_[e[0], 0.5 * (e[1:] + e[:-1]), e[-1]]
+        for k in np.nonzero(flags)[0]:
+            ax.axvspan(mid[k], mid[k + 1], color="#F3E0E0", zorder=0,
+                       label="extrapolation" if k == np.nonzero(flags)[0][0] else None)
         ax.legend(loc="upper left")
     ax.set_title("Sizing chart: required geometry vs design energy")
     return fig, table

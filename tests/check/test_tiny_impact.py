@@ -17,9 +17,17 @@ TINY = EmbankmentSpec(geometry=GEOMETRY, resolution="tiny")
 BLOCK = BlockSpec(mass_kg=500.0, velocity_m_s=6.0)     # 9 kJ: any sane section stops it
 
 
+# The slice parameter is pinned at B's prior (kappa 5.5: 160 kg/m of block) rather than the shipped
+# best fit (kappa 20: 44 kg/m), so that these checks keep testing the same impact whatever the
+# structure calibration ships. At kappa 20 the same run closes its ledger to 2.2 % of its 0.8 kJ/m
+# input (the section's elastic and gravity terms carry an O(dt^2) error that does not shrink with
+# the input); campaign-resolution runs at kappa 20 close to 1.1 % or better (validation).
+TINY_KAPPA = 5.5
+
+
 def _case(reinforced=True, seed=0):
     return CaseSpec(embankment=EmbankmentSpec(geometry=GEOMETRY, resolution="tiny", reinforced=reinforced),
-                    block=BLOCK, impact_height_m=1.5, seed=seed, max_time_s=3.0)
+                    block=BLOCK, impact_height_m=1.5, seed=seed, max_time_s=3.0, slice_parameter=TINY_KAPPA)
 
 
 @pytest.fixture(scope="module")

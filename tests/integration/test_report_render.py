@@ -47,7 +47,8 @@ def test_html_has_every_checklist_item_and_the_geometry(html):
 def test_html_is_one_offline_file(tmp_path):
     data = tmp_path / "data"
     fixture_basis(data)
-    res = CliRunner().invoke(app, ["report", "--energy", "3000", "--site", str(REPO / "data/sites/example.toml"),
+    # 1500 kJ: E_d = 1926 kJ is inside the fixture basis (up to 2000 kJ; beyond it `size` exits 2)
+    res = CliRunner().invoke(app, ["report", "--energy", "1500", "--site", str(REPO / "data/sites/example.toml"),
                                    "--format", "html", "--data", str(data), "--out", str(tmp_path / "r")])
     assert res.exit_code == 0, res.output
     text = (tmp_path / "r" / "report.html").read_text()

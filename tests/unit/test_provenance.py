@@ -31,11 +31,23 @@ def test_labels_do_not_count():
 
 
 @pytest.mark.parametrize("field", [f.name for f in dataclasses.fields(MaterialSet)
-                                   if f.name not in provenance.LABEL_FIELDS])
+                                   if f.name not in provenance.LABEL_FIELDS and not f.name.startswith("slice_")])
 def test_every_physical_field_counts(field):
     v = getattr(SEED_TABLE1, field)
     changed = SEED_TABLE1.with_(**{field: (v * 1.1 if v else 0.5)})
     assert model_hash(CASE, changed) != model_hash(CASE, SEED_TABLE1)
+
+
+def test_the_sets_slice_parameter_counts_only_for_its_own_slice_model():
+    """The set's slice fields are hashed as the case's effective parameter: a B case sees
+    slice_kappa, not slice_psi; a case naming the set's value is the same model."""
+    base = model_hash(CASE, SEED_TABLE1)
+    assert model_hash(CASE, SEED_TABLE1.with_(slice_kappa=20.0)) != base
+    assert model_hash(CASE, SEED_TABLE1.with_(slice_psi=2.0)) == base
+    assert model_hash(CASE, SEED_TABLE1.with_(slice_kappa=20.0)) == \
+        model_hash(dataclasses.replace(CASE, slice_parameter=20.0), SEED_TABLE1)
+    c = dataclasses.replace(CASE, slice_model="C")
+    assert model_hash(c, SEED_TABLE1.with_(slice_psi=2.0)) != model_hash(c, SEED_TABLE1)
 
 
 def test_slice_model_and_parameter_count():

@@ -201,7 +201,13 @@ def model_block(calibration: dict | None, validation: dict | None) -> dict:
             rows.append(["Warning", str(fit["warning"])])
     else:
         rows.append(["Slice model (DESIGN §2)", f"{sm} at its prior (no structure calibration recorded)"])
-    rows.append(["Fill (element tests)", str(status.get("fill", "?"))])
+    fill = str(status.get("fill", "?"))
+    for key, words in (("phi_deg", "peak friction angle (target 34–36°)"),
+                       ("sigma3_servo_rms", "accuracy of the servo-controlled confinement"),
+                       ("c_kPa", "cohesion (target 8–12 kPa)"), ("E50_MPa", "E50 at 50 kPa (30–100 MPa)"),
+                       ("porosity", "2D porosity (≤ 0.18)"), ("unit_weight_kN_m3", "unit weight (19–20.5 kN/m³)")):
+        fill = fill.replace(key, words)
+    rows.append(["Fill (element tests)", fill.replace("targets missed:", "element-test targets missed:")])
     if validation:
         for o in validation.get("outcomes", []):
             rows.append([str(o["name"]), ("pass" if o["passed"] else "FAIL") + f" ({o.get('numbers', '')})"])

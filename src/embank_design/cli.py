@@ -559,6 +559,14 @@ def fit_command(
                + f", sha256 {laws['campaign']['sha256']}); "
                f"{len(laws['groups'])} groups; {pending} critical-energy brackets still wider than "
                f"{laws['critical']['rel_tol']:.0%}")
+    for g in laws["groups"]:
+        r2 = {o.split("_")[0]: f"{ln['r2']:.2f} (n {ln['n']})" for o, ln in g["lines"].items() if ln}
+        if r2:
+            typer.echo(f"  {g['shape']} {g['mass_kg'] / 1e3:g} t, sp/h {g['sp_over_h']:.2f}"
+                       f"{'' if g['reinforced'] else ', unreinforced'}: R² "
+                       + ", ".join(f"{k} {v}" for k, v in r2.items()))
+    for f in laws.get("findings", []):
+        typer.echo(f"  seed finding {f['name']}: {'holds' if f['holds'] else 'does NOT hold'} ({f['text']})")
     for p in written:
         typer.echo(f"wrote {p}")
 

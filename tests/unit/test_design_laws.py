@@ -119,3 +119,18 @@ def test_fit_uses_only_rows_of_the_current_model(tmp_path):
     assert list(table["case_id"]) == ["a", "c"] and current == [now] and n_stale == 1
     table, current, n_stale = current_rows(csv, tmp_path / "absent.toml")
     assert len(table) == 3 and n_stale == 0
+
+
+def test_seed_findings_are_read_off_the_laws():
+    """(a) linear, (b) heavier worse, (c) sphere deeper / critical earlier: each with whether it
+    holds and its numbers; the synthetic campaign is built linear, heavier-worse."""
+    from embank_design.design.fit import build_laws, seed_findings
+    from embank_design.design.synthetic import synthetic_campaign
+
+    laws = build_laws(synthetic_campaign(seed=5, repeats=2, impact_heights=(1.2, 1.8, 2.4, 3.0)), "syn", "t")
+    found = {f["name"].split(" (")[0].split(" ")[0]: f for f in seed_findings(laws)}
+    assert {"(a)", "(b)"} <= set(found)
+    a = [f for f in seed_findings(laws) if f["name"].startswith("(a)")]
+    assert all(f["holds"] and f["value"] > 0.8 for f in a)
+    b = [f for f in seed_findings(laws) if f["name"].startswith("(b)")]
+    assert b and all(isinstance(f["holds"], bool) and "E·ln(m)" in f["text"] for f in b)

@@ -67,6 +67,52 @@ def build_laws(table, campaign: str = "", campaign_hash: str = "", calibration: 
     }
 
 
+def seed_findings(laws: dict) -> list[dict]:
+    """The seed's findings (§4, Oggeri et al. 2021) read off the fitted laws: (a) displacement
+    linear in energy, (b) heavier blocks worse at equal energy, (c) a sphere penetrates deeper and
+    fails earlier than a cube of the same mass. Each says whether it holds, and the numbers."""
+    import numpy as np
+
+    out = []
+    for o in ("uphill_penetration_m", "downhill_displacement_m"):
+        r2 = [g["lines"][o]["r2"] for g in laws["groups"] if g["lines"].get(o) and g["lines"][o]["n"] >= 4]
+        med = float(np.median(r2)) if r2 else None
+        out.append({"name": f"(a) {o} linear in energy per group", "holds": med is not None and med >= 0.8,
+                    "value": med, "text": f"median R² {med:.2f} over {len(r2)} groups with 4+ runs" if r2
+                    else "no group with 4+ runs"})
+    cub = (laws.get("pooled") or {}).get("cubic/reinforced", {}).get("models", {})
+    for o in ("uphill_penetration_m", "downhill_displacement_m"):
+        m = cub.get(o)
+        if not m or "E_kJ*ln_m_t" not in m["terms"]:
+            continue
+        k = m["terms"].index("E_kJ*ln_m_t")
+        c, se = m["coef"][k], float(np.sqrt(m["cov"][k][k]))
+        out.append({"name": f"(b) heavier block worse at equal energy ({o})", "holds": c > 2 * se, "value": c,
+                    "text": f"pooled cubic coefficient of E·ln(m) {c:.3g} ± {se:.2g} m/kJ "
+                            f"({'positive' if c > 0 else 'negative'}: heavier blocks "
+                            f"{'more' if c > 0 else 'less'} at equal energy)"})
+    by = {(g["mass_kg"], g["shape"], round(g["sp_over_h"], 3), g["reinforced"]): g for g in laws["groups"]}
+    for (m_kg, shape, sph, reinf), g in by.items():
+        cubic = by.get((m_kg, "cubic", sph, reinf))
+        if shape != "spherical" or cubic is None:
+            continue
+        ls, lc = g["lines"].get("uphill_penetration_m"), cubic["lines"].get("uphill_penetration_m")
+        if ls and lc:
+            out.append({"name": f"(c) sphere deeper than cube ({m_kg / 1e3:g} t, sp/h {sph:.2f})",
+                        "holds": ls["b_m_per_kJ"] > lc["b_m_per_kJ"], "value": ls["b_m_per_kJ"] / lc["b_m_per_kJ"],
+                        "text": f"penetration slope sphere {1e3 * ls['b_m_per_kJ']:.3f}, cube "
+                                f"{1e3 * lc['b_m_per_kJ']:.3f} mm/kJ"})
+        crit = {(b["mass_kg"], b["shape"], round(b["sp_over_h"], 3), b["reinforced"]): b
+                for b in laws["critical"]["brackets"]}
+        bs, bc = crit.get((m_kg, "spherical", sph, reinf)), crit.get((m_kg, "cubic", sph, reinf))
+        if bs and bc and bs.get("estimate_kJ") and bc.get("estimate_kJ"):
+            out.append({"name": f"(c) sphere critical earlier than cube ({m_kg / 1e3:g} t, sp/h {sph:.2f})",
+                        "holds": bs["estimate_kJ"] < bc["estimate_kJ"], "value": bs["estimate_kJ"] / bc["estimate_kJ"],
+                        "text": f"E_crit sphere ~{bs['estimate_kJ']:.0f} kJ ({bs['status']}), cube "
+                                f"~{bc['estimate_kJ']:.0f} kJ ({bc['status']})"})
+    return out
+
+
 def model_status() -> dict:
     """The model the campaign ran (the default material set): slice model, its parameter, and
     whether the structure calibration reached MEANO-1 (with the errors when not)."""
@@ -136,6 +182,7 @@ def fit_campaign(name: str = "default", data_dir: str | Path = "data", package_c
         laws["campaign"]["grid_sha256"] = file_hash(toml)
     laws["campaign"]["model_hashes"] = current
     laws["model"] = model_status()
+    laws["findings"] = seed_findings(laws)
     laws["campaign"]["n_rows_stale"] = n_stale
     targets = [data_dir / "laws.json"] + ([package_basis_path()] if package_copy else [])
     return laws, write_laws(laws, targets)

@@ -123,3 +123,22 @@ def test_a_given_section_is_checked_not_searched(laws):
     thin = GeometrySpec(height_m=4.2, base_width_m=4.2, uphill_face_deg=67.0, downhill_face_deg=67.0, n_layers=7)
     t = size_embankment(SizingInput(2250e3, mass_kg=5000.0, impact_height_m=3.0, section=thin), laws)
     assert t["predicted"]["downhill_displacement_m"] >= r["predicted"]["downhill_displacement_m"]
+
+
+def test_critical_energy_respects_the_campaigns_own_runs_of_the_same_block_and_section(laws):
+    """Where the campaign ran this block on this section, its bracket bounds E_crit: the pooled
+    model (fitted across masses and geometries) may not put E_crit below energies that held."""
+    from embank_design.design.sizing import _critical_energy, _family
+
+    fam, entry, crit = _family(laws, "cubic", True)
+    assert crit["brackets"]
+    for b in crit["brackets"]:
+        e, lo, how = _critical_energy(crit, entry, b["mass_kg"], b["sp_over_h"])
+        if b["status"] == "bracketed":
+            assert e == pytest.approx(b["estimate_kJ"]) and lo == pytest.approx(b["lo_kJ"]) and "own runs" in how
+        elif b["status"] == "no_collapse":
+            assert lo >= b["lo_kJ"] - 1e-9
+        elif b["status"] == "all_collapsed":
+            assert e <= b["hi_kJ"] + 1e-9
+    far = _critical_energy(crit, entry, 12345.0, 1.0)   # no group of this mass: the pooled model
+    assert far[2] == "pooled model of bracketed groups"

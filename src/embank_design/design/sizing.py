@@ -86,7 +86,9 @@ def _family(laws: dict, shape: str, reinforced: bool) -> tuple[str, dict, dict]:
         if have == "none":
             raise BasisInsufficient(_no_holding_runs(laws, fam))
         raise SpecError(f"shape={shape!r} ({fam}) is not in the design basis (available: {have})")
-    crit = laws.get("critical", {}).get("models", {}).get(fam, {})
+    crit = dict(laws.get("critical", {}).get("models", {}).get(fam, {}))
+    crit["brackets"] = [b for b in laws.get("critical", {}).get("brackets", [])
+                        if f"{b['shape']}/{'reinforced' if b['reinforced'] else 'unreinforced'}" == fam]
     return fam, entry, crit
 
 
@@ -133,12 +135,30 @@ def resolve_block(inp: SizingInput, fam_entry: dict) -> tuple[float, float, str]
                   "energy heavier blocks do more damage (seed §4); velocity from the energy")
 
 
+SAME_GROUP_SP_H = 0.02   # sp/h within this of a campaign group counts as that group's section [-]
+
+
 def _critical_energy(crit: dict, fam_entry: dict, mass_kg: float, sp_h: float) -> tuple[float, float, str]:
     """(central, lower 95%) critical energy [kJ] and how it was obtained."""
     model = crit.get("model") if crit else None
+    own = [b for b in (crit or {}).get("brackets", [])
+           if abs(b["mass_kg"] - mass_kg) <= 0.02 * mass_kg and abs(b["sp_over_h"] - sp_h) <= SAME_GROUP_SP_H]
     if model:
         p = predict(model, variables(None, mass_kg, sp_h))
-        return math.exp(p.mean), math.exp(p.lower), "pooled model of bracketed groups"
+        e, lo, how = math.exp(p.mean), math.exp(p.lower), "pooled model of bracketed groups"
+        if own:
+            # the campaign ran this very block on this section: its own runs bound E_crit, and
+            # the pooled model (fitted across masses and geometries) may not contradict them
+            b = own[0]
+            if b["status"] == "bracketed":
+                e, lo, how = b["estimate_kJ"], b["lo_kJ"], "bracket of the campaign's own runs (mid, lower end)"
+            elif b["status"] == "no_collapse" and b.get("lo_kJ"):
+                e, lo = max(e, b["lo_kJ"]), max(lo, b["lo_kJ"])
+                how += f"; at least {b['lo_kJ']:g} kJ (no collapse in the campaign's own runs)"
+            elif b["status"] == "all_collapsed" and b.get("hi_kJ"):
+                e, lo = min(e, b["hi_kJ"]), min(lo, b["hi_kJ"])
+                how += f"; below {b['hi_kJ']:g} kJ (every run of the campaign's own collapsed)"
+        return e, lo, how
     bounds = [b["lo_kJ"] for b in (crit or {}).get("lower_bounds_kJ", [])]
     if bounds:
         e = min(bounds)

@@ -16,7 +16,7 @@ runner = CliRunner()
 def data_dir(tmp_path):
     (tmp_path / "campaigns").mkdir()
     syn.campaign_table().to_csv(tmp_path / "campaigns" / "synthetic.csv", index=False)
-    syn.observations({"three_d_spreading": 5.0}).to_csv(tmp_path / "obs.csv", index=False)
+    syn.observations({"three_d_spreading": 2.0}).to_csv(tmp_path / "obs.csv", index=False)
     return tmp_path
 
 
@@ -59,8 +59,8 @@ def test_check_short_form(data_dir):
 
 @pytest.mark.slow
 def test_three_d_spreading_reduces_the_footprint_in_the_dem():
-    """One tiny impact with and without 3D spreading (activated length 6 block sizes): the slice
-    carries 1/L of the mass, so the footprint and the bulge must both be smaller."""
+    """One tiny impact with and without 3D spreading (the activated length tripled): the slice
+    carries a third of the mass per metre, so the footprint and the bulge must both be smaller."""
     from embank_design.config import BlockSpec, CaseSpec, EmbankmentSpec, GeometrySpec
     from embank_design.impact.runner import run_case
 
@@ -68,7 +68,7 @@ def test_three_d_spreading_reduces_the_footprint_in_the_dem():
     base = CaseSpec(embankment=EmbankmentSpec(geometry=small, resolution="tiny"), block=BlockSpec(1000.0, 10.0),
                     impact_height_m=1.5, max_time_s=1.0)
     spread = CaseSpec(embankment=base.embankment, block=base.block, impact_height_m=1.5, max_time_s=1.0,
-                      effects=(("three_d_spreading", 6.0),))
+                      effects=(("three_d_spreading", 2.0),))
     a, b = run_case(base), run_case(spread)
     assert b["uphill_penetration_peak_m"] < a["uphill_penetration_peak_m"]
     assert b["downhill_displacement_m"] < a["downhill_displacement_m"]

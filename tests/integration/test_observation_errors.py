@@ -25,7 +25,7 @@ def _diagnose(data_dir, table: pd.DataFrame):
 
 
 def _obs():
-    return syn.observations({"three_d_spreading": 5.0}).astype(str)
+    return syn.observations({"three_d_spreading": 2.0}).astype(str)
 
 
 @pytest.mark.parametrize("column, value, says", [

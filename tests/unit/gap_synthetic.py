@@ -21,7 +21,7 @@ SIGNATURES = {
 }
 # change of log impact force per unit dose (a stiffer, rate-dependent fill raises the force; DESIGN §10)
 FORCE_SIGNATURES = {"strain_rate": 1.0}
-STRENGTHS = {"three_d_spreading": (3.0, 6.0), "strain_rate": (0.3, 1.0), "interface_friction": (-0.5, 0.8),
+STRENGTHS = {"three_d_spreading": (1.0, 2.5), "strain_rate": (0.3, 1.0), "interface_friction": (-0.5, 0.8),
              "soil_cohesion": (-0.5, 2.0), "particle_scale": (0.2, 0.5), "facing_stiffness": (-0.6, 2.0),
              "prior_damage": (0.3, 0.7)}
 

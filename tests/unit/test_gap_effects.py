@@ -26,15 +26,31 @@ def test_registry_is_complete():
         assert e.reference and e.mapping
 
 
-def test_three_d_spreading_divides_the_slice_mass_and_keeps_size_and_speed():
-    c, _ = fx.apply_to_case(case(("three_d_spreading", 5.0)), MaterialSet())
-    b0 = BlockSpec(5000.0, 30.0)
-    L = 5.0 * b0.size_m
-    assert c.block.mass_kg == pytest.approx(5000.0 / L)
-    assert c.block.size_m == pytest.approx(b0.size_m)
-    assert c.block.velocity_m_s == 30.0
-    c1, _ = fx.apply_to_case(case(("three_d_spreading", 0.5)), MaterialSet())  # L < 1 m: full mass
-    assert c1.block.mass_kg == 5000.0
+def test_three_d_spreading_changes_the_calibrated_activated_length_of_model_b():
+    from embank_design.impact.provenance import effective_slice_parameter
+    from embank_design.impact.slice import slice_block
+
+    m0 = MaterialSet().with_(slice_kappa=20.0)
+    c0 = case()
+    c, m = fx.apply_to_case(case(("three_d_spreading", 1.0)), m0)
+    assert effective_slice_parameter(c, m) == pytest.approx(40.0)       # beyond B's [2, 20]: allowed
+    assert c.block == c0.block
+    assert slice_block(c, m).mass_per_m_kg == pytest.approx(0.5 * slice_block(c0, m0).mass_per_m_kg)
+    c, m = fx.apply_to_case(case(("three_d_spreading", -0.5)), m0)
+    assert effective_slice_parameter(c, m) == pytest.approx(10.0)
+    given = CaseSpec(embankment=EmbankmentSpec(resolution="tiny"), block=BlockSpec(5000.0, 30.0),
+                     slice_parameter=8.0, effects=(("three_d_spreading", 0.5),))
+    c, m = fx.apply_to_case(given, m0)                                 # the case's own kappa
+    assert effective_slice_parameter(c, m) == pytest.approx(12.0)
+
+
+def test_three_d_spreading_divides_the_mass_per_metre_of_models_c_and_d():
+    c = CaseSpec(embankment=EmbankmentSpec(resolution="tiny"), block=BlockSpec(5000.0, 30.0), slice_model="C",
+                 effects=(("three_d_spreading", 1.5),))
+    out, _ = fx.apply_to_case(c, MaterialSet())
+    assert out.block.mass_kg == pytest.approx(5000.0 / 2.5)
+    assert out.block.size_m == pytest.approx(BlockSpec(5000.0, 30.0).size_m)
+    assert out.block.velocity_m_s == 30.0
 
 
 def test_stiffness_and_strength_effects():

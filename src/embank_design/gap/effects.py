@@ -57,11 +57,16 @@ class Effect:
 
 
 EFFECTS: dict[str, Effect] = {e.name: e for e in (
-    Effect("three_d_spreading", (0.0, 10.0), (5.0, 6.0), "block sizes of activated length",
-           "the slice carries the block over an activated length L = strength x block size; for "
-           "L > 1 m the slice gets mass m/L (density rho/L, size and speed kept)",
+    Effect("three_d_spreading", (-0.8, 3.0), (-0.5, 0.5), "relative change of the activated length",
+           "spreading other than the calibrated slice model's (DESIGN §2, §10): under slice model B "
+           "the calibrated activated length L = kappa x block size becomes L x (1 + strength), so the "
+           "slice block's mass per metre m/L falls (its section shrinks at the block's density); "
+           "under C and D the slice carries 1/(1 + strength) of its mass per metre (density scaled, "
+           "size and speed kept)",
            "Hofmann, Vollmert & Molk (2013) Proc. 18th ICSMGE Paris: activated width 5-6 block "
-           "diameters in model tests (shared/data/literature_ranges.csv)"),
+           "diameters in model tests (shared/data/literature_ranges.csv), against kappa = 20 fitted "
+           "on Meano (data/calibration/calibration.json); the prior of +-50 % for end effects and "
+           "thickness-dependent spreading is an assumption, not a measured range"),
     Effect("strain_rate", (0.0, 2.0), (0.1, 0.5), "-",
            "fill contact stiffness kn, ks x (1 + strength*log10(1 + v/v_ref)), v = block speed, "
            "v_ref = 1 m/s",
@@ -103,11 +108,6 @@ def effect(name: str) -> Effect:
 
 
 # ---- doses: the physical size of each change at the conditions of a case ------------------------
-def activated_length_m(strength: float, block_size_m) -> np.ndarray:
-    """Activated length L = strength × block size, never below the 1 m slice [m]."""
-    return np.maximum(strength * np.asarray(block_size_m, dtype=float), 1.0)
-
-
 def rate_factor(strength: float, velocity_m_s) -> np.ndarray:
     """Stiffness multiplier 1 + strength·log10(1 + v/v_ref) [-]."""
     return 1.0 + strength * np.log10(1.0 + np.asarray(velocity_m_s, dtype=float) / V_REF_M_S)
@@ -131,7 +131,7 @@ def dose(name: str, strength, x: dict) -> np.ndarray:
     damaged fraction. Zero when the effect is off."""
     s = np.asarray(strength, dtype=float)
     if name == "three_d_spreading":
-        return np.log(np.maximum(s * np.asarray(x["block_size_m"], float), 1.0))
+        return np.log1p(s) + 0.0 * np.asarray(x["velocity_m_s"], float)
     if name == "strain_rate":
         return np.log(1.0 + s * np.log10(1.0 + np.asarray(x["velocity_m_s"], float) / V_REF_M_S))
     if name == "interface_friction":
@@ -149,8 +149,8 @@ def dose(name: str, strength, x: dict) -> np.ndarray:
 # ---- the two runner hooks -------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SliceBlockSpec(BlockSpec):
-    """The block as carried by the 1 m slice under three_d_spreading: mass and density divided by
-    the activated length (size and speed kept). Its density is a mapped model quantity, not rock,
+    """The block as carried by the slice of slice models C and D under three_d_spreading: mass and
+    density divided by 1 + strength (size and speed kept). Its density is a mapped model quantity, not rock,
     so it may be below the BlockSpec floor of 1000 kg/m³ (range [10, 8000] kg/m³, mass >= 1 kg)."""
 
     def __post_init__(self) -> None:
@@ -171,15 +171,22 @@ def apply_to_case(case: CaseSpec, mats: MaterialSet) -> tuple[CaseSpec, Material
 
     Raises SpecError for an unknown effect or a strength outside its range.
     """
+    from embank_design.impact.provenance import effective_slice_parameter
+
     s = _strengths(case)
     blk = case.block
-    if s.get("three_d_spreading", 0.0) > 0.0:
-        L = float(activated_length_m(s["three_d_spreading"], blk.size_m))
-        if L > 1.0:
-            blk = SliceBlockSpec(mass_kg=blk.mass_kg / L, velocity_m_s=blk.velocity_m_s, shape=blk.shape,
-                                 density_kg_m3=blk.density_kg_m3 / L, incidence_deg=blk.incidence_deg,
-                                 spin_rad_s=blk.spin_rad_s)
-            case = replace(case, block=blk)
+    spread = s.get("three_d_spreading", 0.0)
+    if spread != 0.0 and case.slice_model == "B":
+        # the calibrated activated length, lengthened or shortened (no range check: the effect
+        # may take kappa past the calibration's [2, 20])
+        mats = mats.with_(slice_kappa=effective_slice_parameter(case, mats) * (1.0 + spread))
+        case = replace(case, slice_parameter=None)
+    elif spread != 0.0:
+        f = 1.0 + spread
+        blk = SliceBlockSpec(mass_kg=blk.mass_kg / f, velocity_m_s=blk.velocity_m_s, shape=blk.shape,
+                             density_kg_m3=blk.density_kg_m3 / f, incidence_deg=blk.incidence_deg,
+                             spin_rad_s=blk.spin_rad_s)
+        case = replace(case, block=blk)
     k = 1.0
     if s.get("strain_rate", 0.0) != 0.0:
         k *= float(rate_factor(s["strain_rate"], blk.velocity_m_s))

@@ -34,7 +34,7 @@ KINDS = ("one", "none", "one", "outside", "one", "two")  # trial k draws KINDS[k
 # strengths the truth draws (magnitudes inside the effect campaign's coverage, signs both ways
 # where the library allows)
 TRUTH_RANGES = {
-    "three_d_spreading": [(3.0, 7.0)],
+    "three_d_spreading": [(-0.5, -0.3), (0.5, 2.0)],
     "strain_rate": [(0.3, 1.2)],
     "interface_friction": [(-0.7, -0.4), (0.4, 1.0)],
     "soil_cohesion": [(-0.6, -0.4), (1.0, 2.5)],

@@ -55,6 +55,18 @@ def test_check_short_form(data_dir):
     out = json.loads(res.stdout.strip().splitlines()[-1])
     assert out["trials"] == 4 and "top1_single" in out and "false_positive_rate" in out
     assert (data_dir / "gap" / "check" / "check_surrogate_synthetic.json").is_file()
+    # DESIGN §12: the scores, keyed as named, in data/gap/blind_check.json
+    short = json.loads((data_dir / "gap" / "blind_check.json").read_text())
+    for k in ("n_trials", "n_dem_trials", "top1_detectable", "wrong_commit_rate", "false_positive_rate",
+              "out_of_library_flagged", "median_shrink", "confusion", "detectability", "model_hash"):
+        assert k in short, k
+    assert short["n_trials"] == 4 and short["n_dem_trials"] == 0
+    assert 0.0 <= short["wrong_commit_rate"] <= 1.0
+    assert set(short["detectability"]) and all("500 kJ" in row for row in short["detectability"].values())
+    assert short["surrogate_cv"]["uphill_penetration_m"]["cv_rms_log"] > 0
+    res = runner.invoke(app, ["gap", "check", "--trials", "4", "--seed", "2", "--surrogate", "synthetic",
+                              "--data-dir", str(data_dir)])
+    assert "DESIGN §10 scores" in res.output and "wrong committed answers" in res.output
 
 
 @pytest.mark.slow

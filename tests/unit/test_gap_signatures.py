@@ -30,3 +30,13 @@ def test_force_carries_a_rate_effect():
     assert "impact_force_kN" in r["decisive_columns"]
     shares = {k: g["share"] for k, g in r["column_gains"].items()}
     assert np.isclose(sum(abs(v) for v in shares.values()), 1.0)
+
+
+def test_the_surrogates_own_cross_validated_error_is_reported_beside_its_noise():
+    from embank_design.gap.surrogate import cross_validated_error
+
+    cv = cross_validated_error(syn.campaign_table(), "synthetic", k=5)
+    for o in ("uphill_penetration_m", "downhill_displacement_m"):
+        assert cv[o]["n"] > 10 and cv[o]["cv_rms_log"] is not None
+        # the synthetic campaign is the surrogate's own form plus noise: held-out error near it
+        assert 0.5 * cv[o]["noise_log"] < cv[o]["cv_rms_log"] < 3.0 * cv[o]["noise_log"]

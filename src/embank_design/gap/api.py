@@ -93,6 +93,14 @@ def run_blind_check(trials: int, seed: int, surrogate: str | None = None, simula
     summary["observations_dir"] = str(save.relative_to(gap_dir(data_dir).parent)) if save else None
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(summary, indent=1))
+    if out is None:   # DESIGN §12: the scores under data/gap/blind_check.json, the detail beside
+        keys = ("n_trials", "n_dem_trials", "top1_detectable", "wrong_commit_rate", "false_positive_rate",
+                "out_of_library_flagged", "median_shrink", "confusion", "detectability", "model_hash",
+                "n_detectable", "design_targets", "design_targets_met", "surrogate_cv", "simulator",
+                "surrogate_campaign", "seed")
+        short = {k: summary.get(k) for k in keys}
+        short["detail"] = str(path.relative_to(gap_dir(data_dir).parent))
+        (gap_dir(data_dir) / "blind_check.json").write_text(json.dumps(short, indent=1))
     return summary, path
 
 
@@ -160,8 +168,27 @@ def print_diagnosis(r: dict) -> None:
 
 def check_lines(s: dict) -> list[str]:
     fmt = lambda v: "-" if v is None else f"{v:.2f}"  # noqa: E731
+    t, met = s.get("design_targets", {}), s.get("design_targets_met", {})
+
+    def scored(key, label, cmp):
+        ok = "met" if met.get(key) else "NOT met"
+        return f"  {label}: {fmt(s.get(key))} (target {cmp} {t.get(key)}: {ok})"
+
     lines = [f"blind check: {s['trials']} trials, seed {s['seed']}, simulator {s['simulator']}, surrogate "
              f"{s['surrogate_campaign']} ({s['resolution']}), {s['wall_time_s']:.0f} s",
+             f"DESIGN §10 scores ({s.get('n_detectable')} detectable single-effect trials: an output moved by > 2 noise):",
+             scored("top1_detectable", "top-1 on detectable trials", ">="),
+             scored("wrong_commit_rate", "wrong committed answers, all trials", "<="),
+             scored("false_positive_rate", "false positives, null trials", "<="),
+             scored("out_of_library_flagged", "out-of-library flagged", ">="),
+             scored("median_shrink", "median held-out shrink, detectable trials", ">="),
+             "  surrogate's own 5-fold CV error of log y (noise): " + ", ".join(
+                 f"{o.replace('_m', '')} {v['cv_rms_log']:.3f} ({v['noise_log']:.3f})"
+                 for o, v in (s.get("surrogate_cv") or {}).items() if v.get("cv_rms_log") is not None),
+             "  detectability (shift / noise at the truth's middle strength, by energy): " + "; ".join(
+                 f"{n} " + ", ".join(f"{e} {v['shift_over_noise']:.1f}" for e, v in row.items() if e != "strength")
+                 for n, row in (s.get("detectability") or {}).items()),
+             "details (issue-8 scores):",
              f"  trials by kind: {s['n_by_kind']}",
              f"  top-1 single effect: {fmt(s['top1_single'])} (target >= 0.8), top-2: {fmt(s['top2_single'])}, "
              f"ambiguous: {fmt(s['ambiguous_rate_single'])}",

@@ -27,6 +27,10 @@ from embank_design.gap.observations import normalise
 from embank_design.gap.surrogate import Surrogate, campaign_csv, fit_surrogate
 
 DETECTABLE_SNR = 4.0   # a truth this many noise units from the baseline counts as detectable
+DETECTABLE_SHIFT = 2.0  # DESIGN §10: detectable when the effect moves an observed output by > 2 noise
+DESIGN_TARGETS = {"top1_detectable": 0.8, "wrong_commit_rate": 0.1, "false_positive_rate": 0.1,
+                  "out_of_library_flagged": 0.8, "median_shrink": 0.5}
+DETECTABILITY_ENERGIES_KJ = (500.0, 1500.0, 4000.0, 9000.0)
 TARGETS = {"top1_single": 0.8, "false_positive_rate": 0.1, "median_shrink_correct": 0.4}
 
 
@@ -70,10 +74,18 @@ def run_check(trials: int, seed: int, sur: Surrogate, simulator: str = "surrogat
         res = diagnose(obs, sur, seed=seed + k)
         rec = _record(k, t, scatter, n_out, len(cases), res)
         rec["snr"] = signal_to_noise(sur, obs, t["effects"], scatter)
+        rec["max_shift_over_noise"] = max_shift_over_noise(sur, obs, t["effects"], scatter)
         records.append(rec)
         if progress is not None:
             progress(k + 1, trials)
-    return summarise(records, trials, seed, simulator, sur, time.perf_counter() - t0)
+    summary = summarise(records, trials, seed, simulator, sur, time.perf_counter() - t0)
+    from embank_design.gap.surrogate import cross_validated_error
+
+    try:
+        summary["surrogate_cv"] = cross_validated_error(tables[0], sur.campaign)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        summary["surrogate_cv"] = {"error": str(exc)}
+    return summary
 
 
 def signal_to_noise(sur: Surrogate, obs: pd.DataFrame, effects: dict, scatter: float) -> float:
@@ -94,6 +106,51 @@ def signal_to_noise(sur: Surrogate, obs: pd.DataFrame, effects: dict, scatter: f
     return math.sqrt(tot)
 
 
+def max_shift_over_noise(sur: Surrogate, obs: pd.DataFrame, effects: dict, scatter: float) -> float:
+    """Largest |shift| of one observed output of one test over its noise (simulator scatter and the
+    trial's measurement scatter), the shift that of log y the surrogate predicts at the true
+    strengths: DESIGN §10 calls a trial detectable when this exceeds DETECTABLE_SHIFT."""
+    from embank_design.gap.observations import OUTPUTS
+    from embank_design.gap.surrogate import conditions
+
+    lib = {n: v for n, v in effects.items() if n in sur.effects}
+    if not lib:
+        return 0.0
+    x = conditions(obs)
+    best = 0.0
+    for k in OUTPUTS:
+        shift = np.abs(sur.predict(k, x, lib) - sur.predict(k, x))
+        best = max(best, float(np.max(shift)) / math.sqrt(sur.noise(k) ** 2 + np.log1p(scatter) ** 2))
+    return best
+
+
+def detectability(sur: Surrogate, scatter: float = 0.2) -> dict:
+    """Per effect and energy: the largest shift of an output over its noise at the middle of the
+    strengths the truth draws, on the surrogate campaign's reference test (its first baseline
+    row's mass, shape and sp/h), and whether that clears DETECTABLE_SHIFT."""
+    from embank_design.gap.observations import OUTPUTS
+
+    r = sur.ranges
+    m = float(np.exp(np.mean(r["ln_mass"])))
+    sph = float(np.mean(r["sp_over_h"]))
+    out = {}
+    for name in sur.effects:
+        if name not in truth.TRUTH_RANGES:
+            continue
+        lo, hi = truth.TRUTH_RANGES[name][-1]
+        s = 0.5 * (lo + hi)
+        out[name] = {"strength": s}
+        for e_kJ in DETECTABILITY_ENERGIES_KJ:
+            v = math.sqrt(2e3 * e_kJ / m)
+            x = {"energy_J": np.array([e_kJ * 1e3]), "mass_kg": np.array([m]), "velocity_m_s": np.array([v]),
+                 "spherical": np.array([0.0]), "sp_over_h": np.array([sph]),
+                 "block_size_m": np.array([(m / 2650.0) ** (1 / 3)]), "height_m": np.array([np.nan])}
+            z = max(float(abs(sur.delta(k, name, np.array([s]), x)[0, 0]))
+                    / math.sqrt(sur.noise(k) ** 2 + np.log1p(scatter) ** 2) for k in OUTPUTS if k in sur.coef)
+            out[name][f"{e_kJ:g} kJ"] = {"shift_over_noise": z, "detectable": z > DETECTABLE_SHIFT}
+    return out
+
+
 def runs_dir(data_dir=None):
     """Where the gap's own DEM runs are stored: data/gap/runs/campaigns/<name>.csv (resumable)."""
     from embank_design.campaign import paths
@@ -105,9 +162,12 @@ def load_truth_tables(campaign: str, data_dir=None) -> list[pd.DataFrame]:
     """The surrogate campaign's rows, plus the out-of-library rows of `effects_truth_<res>` if run."""
     tables = [pd.read_csv(campaign_csv(campaign, data_dir))]
     res = str(tables[0]["resolution"].iloc[0])
-    extra = campaign_csv(f"effects_truth_{res}", data_dir)
-    if extra.is_file():
-        tables.append(pd.read_csv(extra))
+    # effects_truth_tiny beside effects_tiny; the campaign-resolution one is plain effects_truth
+    for name in (f"effects_truth_{res}", "effects_truth") if res == "campaign" else (f"effects_truth_{res}",):
+        extra = campaign_csv(name, data_dir)
+        if extra.is_file():
+            tables.append(pd.read_csv(extra))
+            break
     return tables
 
 
@@ -176,6 +236,37 @@ def summarise(records: list[dict], trials: int, seed: int, simulator: str, sur: 
                                             for n in sorted({true_name(r) for r in correct})},
         "targets": TARGETS,
         "trials_detail": records,
+    }
+    # DESIGN §10/§12 scoring: detectable trials by the noise, wrong commits over all trials
+    det = [r for r in single if r.get("max_shift_over_noise", 0.0) > DETECTABLE_SHIFT]
+
+    def wrong(r):
+        b = r["best_effect"]
+        return b is not None and (r["kind"] in ("none", "outside") or b not in r["truth"])
+
+    det_shrink = [1.0 - (r["shrink_ratio"] if r["best_effect"] is not None and r["shrink_ratio"] is not None
+                         and math.isfinite(r["shrink_ratio"]) else 1.0) for r in det]
+    hashes = list(sur.ranges.get("model_hashes") or [])
+    summary.update({
+        "n_trials": trials, "n_dem_trials": trials if simulator == "dem" else 0,
+        "n_detectable": len(det),
+        "top1_detectable": rate(det, lambda r: r["best_effect"] == true_name(r)),
+        "wrong_commit_rate": rate(records, wrong),
+        "out_of_library_flagged": summary["outside_flagged_unexplained"],
+        "median_shrink": float(np.median(det_shrink)) if det_shrink else None,
+        "detectability": detectability(sur),
+        "model_hash": hashes[0] if len(hashes) == 1 else (hashes or None),
+        "design_targets": DESIGN_TARGETS,
+    })
+    d = summary
+    summary["design_targets_met"] = {
+        "top1_detectable": d["top1_detectable"] is not None and d["top1_detectable"] >= DESIGN_TARGETS["top1_detectable"],
+        "wrong_commit_rate": d["wrong_commit_rate"] is not None and d["wrong_commit_rate"] <= DESIGN_TARGETS["wrong_commit_rate"],
+        "false_positive_rate": d["false_positive_rate"] is not None
+        and d["false_positive_rate"] <= DESIGN_TARGETS["false_positive_rate"],
+        "out_of_library_flagged": d["out_of_library_flagged"] is not None
+        and d["out_of_library_flagged"] >= DESIGN_TARGETS["out_of_library_flagged"],
+        "median_shrink": d["median_shrink"] is not None and d["median_shrink"] >= DESIGN_TARGETS["median_shrink"],
     }
     summary["targets_met"] = {
         "top1_single": top1 is not None and top1 >= TARGETS["top1_single"],

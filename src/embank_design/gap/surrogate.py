@@ -216,7 +216,8 @@ def fit_surrogate(table: pd.DataFrame, campaign: str = "campaign", ridge: float 
                      "spherical": bool(x["spherical"].max() > 0.5),
                      "impact_height_m": [float(t["impact_height_m"].min()), float(t["impact_height_m"].max())]
                      if "impact_height_m" in t else [3.0, 3.0],
-                     "geometry": _geometry_of(t), "max_time_s": _max_time(t)},
+                     "geometry": _geometry_of(t), "max_time_s": _max_time(t),
+                     "model_hashes": sorted({str(h) for h in t["model_hash"].dropna()}) if "model_hash" in t else []},
                     seen, len(t), tuple(names), extra_doses)
     cols = ["1", "lnE", "lnm", "sph", "sph_h", "lnE2"]
     blocks = [sur.base_matrix(x)]
@@ -304,3 +305,36 @@ def load_surrogate(name: str | None = None, data_dir: str | Path | None = None) 
                                 f"`embank-design campaign run {name} --workers 1` first")
     table = pd.read_csv(path)
     return fit_surrogate(table, name)
+
+
+def cross_validated_error(table: pd.DataFrame, campaign: str = "campaign", k: int = 5, seed: int = 0) -> dict:
+    """The surrogate's own error: k-fold cross-validation over the campaign's rows (each fold
+    refitted without its rows, then predicting them with their effects). Per output: RMS error of
+    log y on the held-out rows beside the fit's noise (`Surrogate.noise`) [-]."""
+    full = fit_surrogate(table, campaign)
+    t = table.reset_index(drop=True)
+    folds = np.random.default_rng(seed).permutation(len(t)) % k
+    err = {o: [] for o in full.outputs}
+    for f in range(k):
+        train, test = t[folds != f], t[folds == f]
+        try:
+            sur = fit_surrogate(train, campaign)
+        except ValueError:
+            continue
+        test = test[test["effects"].fillna("").map(lambda v: all(n in sur.effects for n in parse_effects(v)))] \
+            if "effects" in test else test
+        if "reinforced" in test:
+            test = test[test["reinforced"].astype(str).str.lower().isin(("true", "1", "1.0"))]
+        if not len(test):
+            continue
+        x = conditions(test)
+        eff = [parse_effects(v) for v in test["effects"].fillna("")] if "effects" in test else [{}] * len(test)
+        for o in sur.outputs:
+            y = transform(o, test[o].to_numpy(float))
+            for i in range(len(test)):
+                xi = {kk: v[i:i + 1] for kk, v in x.items()}
+                p = float(sur.predict(o, xi, eff[i])[0])
+                if np.isfinite(y[i]):
+                    err[o].append(y[i] - p)
+    return {o: {"cv_rms_log": float(np.sqrt(np.mean(np.square(e)))) if e else None, "n": len(e),
+                "noise_log": full.noise(o)} for o, e in err.items()}

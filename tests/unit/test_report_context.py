@@ -148,3 +148,18 @@ def test_validation_and_gap_not_available():
                      "simulated": 0.8, "reference": 0.6}]}
     v = build_context(sizing_fixture(), SITE, validation=doc)["validation"]
     assert v["rows"][0][5] == "+33 %" and v["rows"][0][6] == "outside ±25 %"
+
+
+def test_the_blind_check_is_summarised_in_the_gap_section_and_is_not_a_diagnosis(tmp_path):
+    from embank_design.plots.inputs import gap_files
+    from embank_design.report.context import gap_block
+
+    (tmp_path / "gap").mkdir()
+    (tmp_path / "gap" / "blind_check.json").write_text("{}")
+    (tmp_path / "gap" / "reference_tests_measured.json").write_text("{}")
+    assert [p.name for p in gap_files(tmp_path)] == ["reference_tests_measured.json"]
+    blind = {"n_trials": 120, "n_dem_trials": 0, "top1_detectable": 0.82, "n_detectable": 17,
+             "wrong_commit_rate": 0.1, "false_positive_rate": 0.05, "out_of_library_flagged": 1.0,
+             "median_shrink": 0.61}
+    text = gap_block([("reference_tests_measured", {"best_effect": None, "shrink": {}})], blind)["text"]
+    assert "120 trials, 0 of them fresh DEM runs" in text and "top-1 0.82" in text and not text.endswith(".")

@@ -233,8 +233,12 @@ def validation_pairs(doc: dict) -> pd.DataFrame:
     return pd.DataFrame(out, columns=["reference_id", "quantity", "kind", "simulated", "reference"])
 
 
+BLIND_CHECK = "blind_check.json"   # the blind check's scores (gap check), not a diagnosis
+
+
 def gap_files(data_dir: Path) -> list[Path]:
-    return sorted((Path(data_dir) / "gap").glob("*.json"))
+    """The gap diagnoses in data/gap/ (the blind check's scores file is not one)."""
+    return sorted(p for p in (Path(data_dir) / "gap").glob("*.json") if p.name != BLIND_CHECK)
 
 
 SNAPSHOT_KEYS = ("x0", "y0", "x1", "y1", "r", "group")

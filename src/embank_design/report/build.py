@@ -121,6 +121,8 @@ def make_report(energy_kJ: float | None, out_dir: Path, fmt: str = "html", site_
     except inputs.MissingInput:
         validation = None
     gap = [(p.stem, read_json(p)) for p in inputs.gap_files(data_dir)]
+    blind_path = data_dir / "gap" / inputs.BLIND_CHECK
+    blind = read_json(blind_path) if blind_path.is_file() else None
     cal_path = data_dir / "calibration" / "calibration.json"
     calibration = read_json(cal_path) if cal_path.is_file() else None
     camp_name = (laws.get("campaign") or {}).get("name")
@@ -134,7 +136,7 @@ def make_report(energy_kJ: float | None, out_dir: Path, fmt: str = "html", site_
         pass
     date = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     ctx = build_context(sizing, site, figures=figures, charts=report_charts(sizing, site, data),
-                        validation=validation, gap=gap, calibration=calibration,
+                        validation=validation, gap=gap, calibration=calibration, blind_check=blind,
                         provenance=provenance_rows(__version__, date, laws_file, laws, camp_files, data_dir),
                         date=date, multi_impact_basis=multi, version=__version__)
     html = render_html(ctx)

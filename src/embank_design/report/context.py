@@ -151,9 +151,19 @@ def validation_block(doc: dict | None) -> dict:
     return {"available": bool(rows), "text": text, "rows": rows}
 
 
-def gap_block(docs: list[tuple[str, dict]]) -> dict:
+def gap_block(docs: list[tuple[str, dict]], blind: dict | None = None) -> dict:
+    check = ""
+    if blind:
+        f = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
+        check = (f" Blind check of the diagnosis ({blind.get('n_trials')} trials, {blind.get('n_dem_trials') or 0} "
+                 f"of them fresh DEM runs): top-1 {f(blind.get('top1_detectable'))} on the "
+                 f"{blind.get('n_detectable')} detectable trials, wrong named effect in "
+                 f"{f(blind.get('wrong_commit_rate'))} of all trials, false positives "
+                 f"{f(blind.get('false_positive_rate'))}, out-of-library flagged "
+                 f"{f(blind.get('out_of_library_flagged'))}, median shrink {f(blind.get('median_shrink'))}")
     if not docs:
-        return {"available": False, "text": NOT_AVAILABLE + ": no sim-to-real gap diagnosis in data/gap/", "rows": []}
+        return {"available": False, "text": NOT_AVAILABLE + ": no sim-to-real gap diagnosis in data/gap/" + (f".{check}" if check else ""),
+                "rows": []}
     rows = []
     for name, d in docs:
         shrink = d.get("shrink") or {}
@@ -163,7 +173,7 @@ def gap_block(docs: list[tuple[str, dict]]) -> dict:
         before, after = shrink.get("before"), shrink.get("after")
         rows.append([name, best, fmt.number(before), fmt.number(after),
                      fmt.pct(shrink.get("ratio")) if shrink.get("ratio") is not None else "–"])
-    return {"available": True, "text": f"{len(rows)} diagnosis file(s)", "rows": rows}
+    return {"available": True, "text": f"{len(rows)} diagnosis file(s)" + (f".{check}" if check else ""), "rows": rows}
 
 
 SLICE_WORDS = {
@@ -245,7 +255,7 @@ LIMITATIONS = (
 
 def build_context(sizing: dict, site: Site, *, figures: dict[str, str] | None = None,
                   charts: list[dict] | None = None, validation: dict | None = None,
-                  calibration: dict | None = None,
+                  calibration: dict | None = None, blind_check: dict | None = None,
                   gap: list[tuple[str, dict]] | None = None, provenance: list[list[str]] | None = None,
                   date: str = "", multi_impact_basis: bool = False, version: str = "") -> dict:
     """Everything the report template prints, as strings and lists of strings."""
@@ -284,7 +294,7 @@ def build_context(sizing: dict, site: Site, *, figures: dict[str, str] | None = 
         "charts": charts or [],
         "validation": validation_block(validation),
         "model": model_block(calibration, validation),
-        "gap": gap_block(gap or []),
+        "gap": gap_block(gap or [], blind_check),
         "checklist": items,
         "limitations": list(LIMITATIONS),
         "provenance": provenance or [],

@@ -77,10 +77,12 @@ def test_three_d_spreading_reduces_the_footprint_in_the_dem():
     from embank_design.impact.runner import run_case
 
     small = GeometrySpec(height_m=2.4, base_width_m=3.5, n_layers=4)   # effects_tiny.toml's section
+    # B's prior kappa, as the tiny impact checks (tests/check/test_tiny_impact.py): at the shipped
+    # kappa 20 this 50 kJ block carries 69 kg/m and its bulge (2 cm) is at the at-rest noise
     base = CaseSpec(embankment=EmbankmentSpec(geometry=small, resolution="tiny"), block=BlockSpec(1000.0, 10.0),
-                    impact_height_m=1.5, max_time_s=1.0)
+                    impact_height_m=1.5, max_time_s=1.0, slice_parameter=5.5)
     spread = CaseSpec(embankment=base.embankment, block=base.block, impact_height_m=1.5, max_time_s=1.0,
-                      effects=(("three_d_spreading", 2.0),))
+                      slice_parameter=5.5, effects=(("three_d_spreading", 2.0),))
     a, b = run_case(base), run_case(spread)
     assert b["uphill_penetration_peak_m"] < a["uphill_penetration_peak_m"]
     assert b["downhill_displacement_m"] < a["downhill_displacement_m"]

@@ -88,40 +88,30 @@ def run_check(trials: int, seed: int, sur: Surrogate, simulator: str = "surrogat
     return summary
 
 
-def signal_to_noise(sur: Surrogate, obs: pd.DataFrame, effects: dict, scatter: float) -> float:
-    """How visible the truth is: sqrt(sum over tests and outputs of (shift / noise)^2), the shift of
-    log y predicted by the diagnosis's surrogate at the true strengths, the noise = simulator
-    scatter + the trial's measurement scatter. Below DETECTABLE_SNR no method could name it."""
+def _standardised_shifts(sur: Surrogate, obs: pd.DataFrame, effects: dict, scatter: float) -> list[np.ndarray]:
+    """Per observed output: the shift of log y the surrogate predicts at the true strengths, in
+    units of its noise (simulator scatter and the trial's measurement scatter), one per test."""
     from embank_design.gap.observations import OUTPUTS
     from embank_design.gap.surrogate import conditions
 
     lib = {n: v for n, v in effects.items() if n in sur.effects}
     if not lib:
-        return 0.0
+        return []
     x = conditions(obs)
-    tot = 0.0
-    for k in OUTPUTS:
-        shift = sur.predict(k, x, lib) - sur.predict(k, x)
-        tot += float(np.sum(shift**2) / (sur.noise(k) ** 2 + np.log1p(scatter) ** 2))
-    return math.sqrt(tot)
+    return [(sur.predict(k, x, lib) - sur.predict(k, x)) / math.sqrt(sur.noise(k) ** 2 + np.log1p(scatter) ** 2)
+            for k in OUTPUTS]
+
+
+def signal_to_noise(sur: Surrogate, obs: pd.DataFrame, effects: dict, scatter: float) -> float:
+    """How visible the truth is: sqrt(sum over tests and outputs of (shift / noise)^2). Below
+    DETECTABLE_SNR no method could name it."""
+    return math.sqrt(sum(float(np.sum(z**2)) for z in _standardised_shifts(sur, obs, effects, scatter)))
 
 
 def max_shift_over_noise(sur: Surrogate, obs: pd.DataFrame, effects: dict, scatter: float) -> float:
-    """Largest |shift| of one observed output of one test over its noise (simulator scatter and the
-    trial's measurement scatter), the shift that of log y the surrogate predicts at the true
-    strengths: DESIGN §10 calls a trial detectable when this exceeds DETECTABLE_SHIFT."""
-    from embank_design.gap.observations import OUTPUTS
-    from embank_design.gap.surrogate import conditions
-
-    lib = {n: v for n, v in effects.items() if n in sur.effects}
-    if not lib:
-        return 0.0
-    x = conditions(obs)
-    best = 0.0
-    for k in OUTPUTS:
-        shift = np.abs(sur.predict(k, x, lib) - sur.predict(k, x))
-        best = max(best, float(np.max(shift)) / math.sqrt(sur.noise(k) ** 2 + np.log1p(scatter) ** 2))
-    return best
+    """Largest |shift| / noise of one observed output of one test: DESIGN §10 calls a trial
+    detectable when this exceeds DETECTABLE_SHIFT."""
+    return max((float(np.max(np.abs(z))) for z in _standardised_shifts(sur, obs, effects, scatter)), default=0.0)
 
 
 def detectability(sur: Surrogate, scatter: float = 0.2) -> dict:

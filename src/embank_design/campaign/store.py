@@ -114,8 +114,9 @@ class ResultStore:
         stale = set(stale_case_ids)
         with self._locked():
             self._remove_stale_temps()
-            rows = [r for r in self.rows().values() if r["case_id"] not in stale]
-            n = len(self.rows()) - len(rows)
+            every = list(self.rows().values())
+            rows = [r for r in every if r["case_id"] not in stale]
+            n = len(every) - len(rows)
             taken = {r["case_id"] for r in rows}
             for r in rows:
                 cid, h = r["case_id"], r["spec_hash"]

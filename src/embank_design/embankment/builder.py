@@ -241,6 +241,20 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
         roles.append(np.full(len(bidx), role))
         bond_layers.append(np.full(len(bidx), layer))
 
+    def drop(mask) -> np.ndarray:
+        """Remove the disks of `mask` (with their bonds) and keep the tags in step; returns the
+        mask of the disks kept, for remapping other disk indices."""
+        keep = ~mask
+        layer_of[:] = [np.concatenate(layer_of)[keep]]
+        side_of[:] = [np.concatenate(side_of)[keep]]
+        if roles:
+            b = model.bonds
+            kept = keep[b.i] & keep[b.j]    # remove_disks keeps these bonds, in order
+            roles[:] = [np.concatenate(roles)[kept]]
+            bond_layers[:] = [np.concatenate(bond_layers)[kept]]
+        model.remove_disks(mask)
+        return keep
+
     tag(add_foundation(model, g.base_width_m, res.soil_r_max_m), -1)
 
     t_layer = g.layer_thickness_m
@@ -315,10 +329,7 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
         cut = (d.group == st.GROUP_SOIL) & (d.y + d.r > y1)
         lost = stray_disks(model, g.base_width_m, g.height_m, res.soil_r_max_m) & ~cut
         n_lost += int(np.sum(lost))
-        keep = ~(cut | lost)
-        model.remove_disks(~keep)
-        layer_of[:] = [np.concatenate(layer_of)[keep]]
-        side_of[:] = [np.concatenate(side_of)[keep]]
+        keep = drop(cut | lost)
         facing_idx = [np.cumsum(keep)[f] - 1 for f in facing_idx]
         chain_idx = [np.cumsum(keep)[f] - 1 for f in chain_idx]
         tops = [int(np.cumsum(keep)[t] - 1) for t in tops]
@@ -353,14 +364,7 @@ def build_embankment(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progres
     lost = stray_disks(model, g.base_width_m, g.height_m, res.soil_r_max_m)
     if lost.any():  # thrown off in the release: their bonds go with them, before the final bonds
         n_lost += int(np.sum(lost))
-        keep = ~lost
-        layer_of[:] = [np.concatenate(layer_of)[keep]]
-        side_of[:] = [np.concatenate(side_of)[keep]]
-        b = model.bonds
-        kept = keep[b.i] & keep[b.j]    # remove_disks keeps these bonds, in order
-        roles[:] = [np.concatenate(roles)[kept]]
-        bond_layers[:] = [np.concatenate(bond_layers)[kept]]
-        model.remove_disks(lost)
+        drop(lost)
     # bonds at the final state: every touching fill pair without an intact bond gets one now,
     # at its present distance (no bond starts in tension), then a short re-settle
     sb2 = add_cohesion_bonds(model, mats)

@@ -500,18 +500,15 @@ def size_command(
     from embank_design.config import SpecError
     from embank_design.design.basis import BasisMissing, load_laws
     from embank_design.design.factors import PartialFactors
-    from embank_design.design.sizing import SizingInput, size_embankment
+    from embank_design.design.sizing import SizingInput, layered_section, size_embankment
 
     try:
         section = None
         if (check_height is None) != (check_base_width is None):
             raise SpecError("check_height and check_base_width go together: give both to check a section")
         if check_height is not None:
-            from embank_design.config import GeometrySpec
-
             a = 67.0 if face_angle is None else face_angle
-            section = GeometrySpec(height_m=check_height, base_width_m=check_base_width, uphill_face_deg=a,
-                                   downhill_face_deg=a, n_layers=max(1, round(check_height / 0.6)))
+            section = layered_section(check_height, check_base_width, a, a)
         inp = SizingInput(
             section=section,
             energy_J=energy * 1e3, mass_kg=mass, velocity_m_s=velocity, shape=shape,

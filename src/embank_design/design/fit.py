@@ -92,6 +92,8 @@ def seed_findings(laws: dict) -> list[dict]:
                             f"({'positive' if c > 0 else 'negative'}: heavier blocks "
                             f"{'more' if c > 0 else 'less'} at equal energy)"})
     by = {(g["mass_kg"], g["shape"], round(g["sp_over_h"], 3), g["reinforced"]): g for g in laws["groups"]}
+    crit = {(b["mass_kg"], b["shape"], round(b["sp_over_h"], 3), b["reinforced"]): b
+            for b in laws["critical"]["brackets"]}
     for (m_kg, shape, sph, reinf), g in by.items():
         cubic = by.get((m_kg, "cubic", sph, reinf))
         if shape != "spherical" or cubic is None:
@@ -102,8 +104,6 @@ def seed_findings(laws: dict) -> list[dict]:
                         "holds": ls["b_m_per_kJ"] > lc["b_m_per_kJ"], "value": ls["b_m_per_kJ"] / lc["b_m_per_kJ"],
                         "text": f"penetration slope sphere {1e3 * ls['b_m_per_kJ']:.3f}, cube "
                                 f"{1e3 * lc['b_m_per_kJ']:.3f} mm/kJ"})
-        crit = {(b["mass_kg"], b["shape"], round(b["sp_over_h"], 3), b["reinforced"]): b
-                for b in laws["critical"]["brackets"]}
         bs, bc = crit.get((m_kg, "spherical", sph, reinf)), crit.get((m_kg, "cubic", sph, reinf))
         if bs and bc and bs.get("estimate_kJ") and bc.get("estimate_kJ"):
             out.append({"name": f"(c) sphere critical earlier than cube ({m_kg / 1e3:g} t, sp/h {sph:.2f})",
@@ -118,6 +118,7 @@ def model_status() -> dict:
     whether the structure calibration reached MEANO-1 (with the errors when not)."""
     import json
 
+    from embank_design.calibration.calibrate import TARGET
     from embank_design.embankment.materials import calibration_file, default_set
 
     mats, status = default_set()
@@ -131,7 +132,8 @@ def model_status() -> dict:
         out.update(parameter_name=fit.get("parameter_name"), parameter=fit.get("parameter"),
                    calibrated=bool(fit.get("reached")),
                    footprint_m=ach.get("uphill_penetration_m"), bulging_m=ach.get("downhill_displacement_m"),
-                   target_footprint_m=0.6, target_bulging_m=0.17)
+                   target_footprint_m=TARGET["uphill_penetration_m"],
+                   target_bulging_m=TARGET["downhill_displacement_m"])
     return out
 
 

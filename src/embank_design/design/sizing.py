@@ -135,17 +135,25 @@ def resolve_block(inp: SizingInput, fam_entry: dict) -> tuple[float, float, str]
                   "energy heavier blocks do more damage (seed §4); velocity from the energy")
 
 
+def layered_section(height_m: float, base_width_m: float, uphill_face_deg: float,
+                    downhill_face_deg: float) -> GeometrySpec:
+    """A section of the given size built in LAYER_THICKNESS_M layers (at least one)."""
+    return GeometrySpec(height_m, base_width_m, uphill_face_deg, downhill_face_deg,
+                        n_layers=max(1, round(height_m / LAYER_THICKNESS_M)))
+
+
 SAME_GROUP_SP_H = 0.02   # sp/h within this of a campaign group counts as that group's section [-]
+SAME_GROUP_MASS = 0.02   # ... and a mass within this fraction as that group's block [-]
 
 
 def _critical_energy(crit: dict, fam_entry: dict, mass_kg: float, sp_h: float) -> tuple[float, float, str]:
     """(central, lower 95%) critical energy [kJ] and how it was obtained."""
     model = crit.get("model") if crit else None
-    own = [b for b in (crit or {}).get("brackets", [])
-           if abs(b["mass_kg"] - mass_kg) <= 0.02 * mass_kg and abs(b["sp_over_h"] - sp_h) <= SAME_GROUP_SP_H]
     if model:
         p = predict(model, variables(None, mass_kg, sp_h))
         e, lo, how = math.exp(p.mean), math.exp(p.lower), "pooled model of bracketed groups"
+        own = [b for b in crit.get("brackets", []) if abs(b["mass_kg"] - mass_kg) <= SAME_GROUP_MASS * mass_kg
+               and abs(b["sp_over_h"] - sp_h) <= SAME_GROUP_SP_H]
         if own:
             # the campaign ran this very block on this section: its own runs bound E_crit, and
             # the pooled model (fitted across masses and geometries) may not contradict them
@@ -329,8 +337,8 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
             f"MODEL NOT CALIBRATED within its targets: slice model {model.get('slice_model')} at its best fit "
             f"{model.get('parameter_name', 'parameter')} = {model.get('parameter', float('nan')):.3g} on the "
             f"Meano test"
-            + (f" (footprint {fp:.2f} m against 0.60 m, bulging {bu:.2f} m against 0.17 m)"
-               if fp is not None and bu is not None else "")
+            + (f" (footprint {fp:.2f} m against {model['target_footprint_m']:.2f} m, bulging {bu:.2f} m "
+               f"against {model['target_bulging_m']:.2f} m)" if fp is not None and bu is not None else "")
             + ": a preliminary estimate with that error, see the report's model section")
     if passing:
         rec = passing[0]

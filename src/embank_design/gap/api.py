@@ -170,18 +170,20 @@ def check_lines(s: dict) -> list[str]:
     fmt = lambda v: "-" if v is None else f"{v:.2f}"  # noqa: E731
     t, met = s.get("design_targets", {}), s.get("design_targets_met", {})
 
-    def scored(key, label, cmp):
+    from embank_design.gap.check import AT_MOST
+
+    def scored(key, label):
         ok = "met" if met.get(key) else "NOT met"
-        return f"  {label}: {fmt(s.get(key))} (target {cmp} {t.get(key)}: {ok})"
+        return f"  {label}: {fmt(s.get(key))} (target {'<=' if key in AT_MOST else '>='} {t.get(key)}: {ok})"
 
     lines = [f"blind check: {s['trials']} trials, seed {s['seed']}, simulator {s['simulator']}, surrogate "
              f"{s['surrogate_campaign']} ({s['resolution']}), {s['wall_time_s']:.0f} s",
              f"DESIGN §10 scores ({s.get('n_detectable')} detectable single-effect trials: an output moved by > 2 noise):",
-             scored("top1_detectable", "top-1 on detectable trials", ">="),
-             scored("wrong_commit_rate", "wrong committed answers, all trials", "<="),
-             scored("false_positive_rate", "false positives, null trials", "<="),
-             scored("out_of_library_flagged", "out-of-library flagged", ">="),
-             scored("median_shrink", "median held-out shrink, detectable trials", ">="),
+             scored("top1_detectable", "top-1 on detectable trials"),
+             scored("wrong_commit_rate", "wrong committed answers, all trials"),
+             scored("false_positive_rate", "false positives, null trials"),
+             scored("out_of_library_flagged", "out-of-library flagged"),
+             scored("median_shrink", "median held-out shrink, detectable trials"),
              "  surrogate's own 5-fold CV error of log y (noise): " + ", ".join(
                  f"{o.replace('_m', '')} {v['cv_rms_log']:.3f} ({v['noise_log']:.3f})"
                  for o, v in (s.get("surrogate_cv") or {}).items() if v.get("cv_rms_log") is not None),

@@ -30,6 +30,7 @@ DETECTABLE_SNR = 4.0   # a truth this many noise units from the baseline counts 
 DETECTABLE_SHIFT = 2.0  # DESIGN §10: detectable when the effect moves an observed output by > 2 noise
 DESIGN_TARGETS = {"top1_detectable": 0.8, "wrong_commit_rate": 0.1, "false_positive_rate": 0.1,
                   "out_of_library_flagged": 0.8, "median_shrink": 0.5}
+AT_MOST = ("wrong_commit_rate", "false_positive_rate")   # targets met at or below; the others at or above
 DETECTABILITY_ENERGIES_KJ = (500.0, 1500.0, 4000.0, 9000.0)
 TARGETS = {"top1_single": 0.8, "false_positive_rate": 0.1, "median_shrink_correct": 0.4}
 
@@ -98,8 +99,12 @@ def _standardised_shifts(sur: Surrogate, obs: pd.DataFrame, effects: dict, scatt
     if not lib:
         return []
     x = conditions(obs)
-    return [(sur.predict(k, x, lib) - sur.predict(k, x)) / math.sqrt(sur.noise(k) ** 2 + np.log1p(scatter) ** 2)
-            for k in OUTPUTS]
+    return [(sur.predict(k, x, lib) - sur.predict(k, x)) / _noise(sur, k, scatter) for k in OUTPUTS]
+
+
+def _noise(sur: Surrogate, output: str, scatter: float) -> float:
+    """Noise of log y of `output`: the simulator's scatter and a measurement scatter, together."""
+    return math.sqrt(sur.noise(output) ** 2 + np.log1p(scatter) ** 2)
 
 
 def signal_to_noise(sur: Surrogate, obs: pd.DataFrame, effects: dict, scatter: float) -> float:
@@ -135,8 +140,8 @@ def detectability(sur: Surrogate, scatter: float = 0.2) -> dict:
             x = {"energy_J": np.array([e_kJ * 1e3]), "mass_kg": np.array([m]), "velocity_m_s": np.array([v]),
                  "spherical": np.array([0.0]), "sp_over_h": np.array([sph]),
                  "block_size_m": np.array([(m / 2650.0) ** (1 / 3)]), "height_m": np.array([np.nan])}
-            z = max(float(abs(sur.delta(k, name, np.array([s]), x)[0, 0]))
-                    / math.sqrt(sur.noise(k) ** 2 + np.log1p(scatter) ** 2) for k in OUTPUTS if k in sur.coef)
+            z = max(float(abs(sur.delta(k, name, np.array([s]), x)[0, 0])) / _noise(sur, k, scatter)
+                    for k in OUTPUTS if k in sur.coef)
             out[name][f"{e_kJ:g} kJ"] = {"shift_over_noise": z, "detectable": z > DETECTABLE_SHIFT}
     return out
 
@@ -248,16 +253,9 @@ def summarise(records: list[dict], trials: int, seed: int, simulator: str, sur: 
         "model_hash": hashes[0] if len(hashes) == 1 else (hashes or None),
         "design_targets": DESIGN_TARGETS,
     })
-    d = summary
     summary["design_targets_met"] = {
-        "top1_detectable": d["top1_detectable"] is not None and d["top1_detectable"] >= DESIGN_TARGETS["top1_detectable"],
-        "wrong_commit_rate": d["wrong_commit_rate"] is not None and d["wrong_commit_rate"] <= DESIGN_TARGETS["wrong_commit_rate"],
-        "false_positive_rate": d["false_positive_rate"] is not None
-        and d["false_positive_rate"] <= DESIGN_TARGETS["false_positive_rate"],
-        "out_of_library_flagged": d["out_of_library_flagged"] is not None
-        and d["out_of_library_flagged"] >= DESIGN_TARGETS["out_of_library_flagged"],
-        "median_shrink": d["median_shrink"] is not None and d["median_shrink"] >= DESIGN_TARGETS["median_shrink"],
-    }
+        k: summary[k] is not None and (summary[k] <= t if k in AT_MOST else summary[k] >= t)
+        for k, t in DESIGN_TARGETS.items()}
     summary["targets_met"] = {
         "top1_single": top1 is not None and top1 >= TARGETS["top1_single"],
         "false_positive_rate": summary["false_positive_rate"] is not None

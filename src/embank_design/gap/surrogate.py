@@ -189,12 +189,7 @@ def fit_surrogate(table: pd.DataFrame, campaign: str = "campaign", ridge: float 
     resampled with replacement first (a bootstrap replicate). Rows with effects outside the library
     are dropped unless their dose function is given in `extra_doses` (the blind check's truth)."""
     extra_doses = dict(extra_doses or {})
-    t = table.copy()
-    t = t[t["reinforced"].astype(str).str.lower().isin(("true", "1", "1.0"))] if "reinforced" in t else t
-    fxs = [parse_effects(v) for v in t["effects"].fillna("")] if "effects" in t else [{}] * len(t)
-    keep = [all(n in fx.EFFECTS or n in extra_doses for n in f) for f in fxs]
-    t = t[keep].reset_index(drop=True)
-    fxs = [f for f, k in zip(fxs, keep) if k]
+    t, fxs = _library_rows(table, set(fx.EFFECTS) | set(extra_doses))
     if rng is not None:
         idx = rng.integers(0, len(t), len(t))
         t = t.iloc[idx].reset_index(drop=True)
@@ -249,6 +244,15 @@ def fit_surrogate(table: pd.DataFrame, campaign: str = "campaign", ridge: float 
         sur.sigma[o] = float(max(math.sqrt(np.sum(res**2) / dof), 0.02))
         sur.seed_sigma[o] = _seed_scatter(t, fxs, y)
     return sur
+
+
+def _library_rows(table: pd.DataFrame, known) -> tuple[pd.DataFrame, list[dict]]:
+    """The reinforced rows whose effects are all in `known`, and their effects."""
+    t = table[table["reinforced"].astype(str).str.lower().isin(("true", "1", "1.0"))] if "reinforced" in table \
+        else table
+    fxs = [parse_effects(v) for v in t["effects"].fillna("")] if "effects" in t else [{}] * len(t)
+    keep = [all(n in known for n in f) for f in fxs]
+    return t[keep].reset_index(drop=True), [f for f, k in zip(fxs, keep) if k]
 
 
 def _geometry_of(t: pd.DataFrame) -> dict:
@@ -321,14 +325,10 @@ def cross_validated_error(table: pd.DataFrame, campaign: str = "campaign", k: in
             sur = fit_surrogate(train, campaign)
         except ValueError:
             continue
-        test = test[test["effects"].fillna("").map(lambda v: all(n in sur.effects for n in parse_effects(v)))] \
-            if "effects" in test else test
-        if "reinforced" in test:
-            test = test[test["reinforced"].astype(str).str.lower().isin(("true", "1", "1.0"))]
+        test, eff = _library_rows(test, sur.effects)
         if not len(test):
             continue
         x = conditions(test)
-        eff = [parse_effects(v) for v in test["effects"].fillna("")] if "effects" in test else [{}] * len(test)
         for o in sur.outputs:
             y = transform(o, test[o].to_numpy(float))
             for i in range(len(test)):

@@ -7,7 +7,8 @@ import time
 from pathlib import Path
 
 from embank_design import __version__
-from embank_design.config import GeometrySpec, SpecError
+from embank_design.config import SpecError
+from embank_design.design.sizing import layered_section
 from embank_design.plots import charts as ch
 from embank_design.plots import inputs, style
 from embank_design.plots.section import plot_section
@@ -18,7 +19,6 @@ from embank_design.report.render import png_data_uri, render_html, write_pdf
 from embank_design.report.site import Site, load_site
 
 FORMATS = ("html", "pdf", "both")
-LAYER_THICKNESS_M = 0.6  # the seed's compacted layer, used to draw the layers of a sized section
 
 
 def site_for(site_path: str | Path | None, energy_kJ: float | None, mass_kg: float | None,
@@ -43,8 +43,7 @@ def size_for_site(site: Site, data_dir: Path) -> dict:
 
 def section_figure(sizing: dict):
     geo = sizing["geometry"]
-    g = GeometrySpec(geo["height_m"], geo["base_width_m"], geo["uphill_face_deg"], geo["downhill_face_deg"],
-                     n_layers=max(1, round(geo["height_m"] / LAYER_THICKNESS_M)))
+    g = layered_section(geo["height_m"], geo["base_width_m"], geo["uphill_face_deg"], geo["downhill_face_deg"])
     pred = sizing.get("predicted", {})
     fig, (ax,) = style.new_figure(aspect=0.55)
     plot_section(ax, g, geo["impact_height_m"], sizing.get("block_size_m"), sizing.get("shape", "cubic"),

@@ -152,17 +152,17 @@ def validation_block(doc: dict | None) -> dict:
 
 
 def gap_block(docs: list[tuple[str, dict]], blind: dict | None = None) -> dict:
-    check = ""
+    check = ""   # the blind check's scores, appended to the text as a sentence of its own
     if blind:
         f = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
-        check = (f" Blind check of the diagnosis ({blind.get('n_trials')} trials, {blind.get('n_dem_trials') or 0} "
+        check = (f". Blind check of the diagnosis ({blind.get('n_trials')} trials, {blind.get('n_dem_trials') or 0} "
                  f"of them fresh DEM runs): top-1 {f(blind.get('top1_detectable'))} on the "
                  f"{blind.get('n_detectable')} detectable trials, wrong named effect in "
                  f"{f(blind.get('wrong_commit_rate'))} of all trials, false positives "
                  f"{f(blind.get('false_positive_rate'))}, out-of-library flagged "
                  f"{f(blind.get('out_of_library_flagged'))}, median shrink {f(blind.get('median_shrink'))}")
     if not docs:
-        return {"available": False, "text": NOT_AVAILABLE + ": no sim-to-real gap diagnosis in data/gap/" + (f".{check}" if check else ""),
+        return {"available": False, "text": NOT_AVAILABLE + ": no sim-to-real gap diagnosis in data/gap/" + check,
                 "rows": []}
     rows = []
     for name, d in docs:
@@ -173,7 +173,7 @@ def gap_block(docs: list[tuple[str, dict]], blind: dict | None = None) -> dict:
         before, after = shrink.get("before"), shrink.get("after")
         rows.append([name, best, fmt.number(before), fmt.number(after),
                      fmt.pct(shrink.get("ratio")) if shrink.get("ratio") is not None else "–"])
-    return {"available": True, "text": f"{len(rows)} diagnosis file(s)" + (f".{check}" if check else ""), "rows": rows}
+    return {"available": True, "text": f"{len(rows)} diagnosis file(s)" + check, "rows": rows}
 
 
 SLICE_WORDS = {

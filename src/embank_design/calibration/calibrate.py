@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from embank_design.config import DEFAULT_MAX_TIME_S, SLICE_MODELS, BlockSpec, CaseSpec, EmbankmentSpec
-from embank_design.embankment.materials import MaterialSet, default_set
+from embank_design.embankment.materials import MaterialSet, default_set, fit_is_used
 
 TARGET = {"uphill_penetration_m": 0.6, "downhill_displacement_m": 0.17}
 TOLERANCE = {"uphill_penetration_m": 0.25, "downhill_displacement_m": 0.5}   # relative
@@ -232,10 +232,6 @@ def _spread(values: list) -> dict:
     return {"mean": mean, "sd": sd, "min": min(values), "max": max(values), "n": n}
 
 
-def _used(fit: dict) -> bool:
-    return bool(fit.get("reached") or fit.get("usable"))
-
-
 def write_calibration(record: dict, data_dir: Path, package_copy: bool = True) -> list[Path]:
     """Write data/calibration/calibration.json and (by default) the packaged copy — the packaged
     copy only when some slice model reached the target or holds the block on every seed (a usable
@@ -245,7 +241,7 @@ def write_calibration(record: dict, data_dir: Path, package_copy: bool = True) -
 
     paths = [Path(data_dir) / "calibration" / "calibration.json"]
     packaged = Path(__file__).resolve().parents[1] / "basis" / "calibration.json"
-    if package_copy and any(_used(f) for f in record.get("slice_models", {}).values()):
+    if package_copy and any(fit_is_used(f) for f in record.get("slice_models", {}).values()):
         paths.append(packaged)
     elif package_copy:
         packaged.unlink(missing_ok=True)

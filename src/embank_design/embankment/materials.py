@@ -133,13 +133,19 @@ def _fill_changes(data: dict) -> dict:
     return out
 
 
+def fit_is_used(fit: dict) -> bool:
+    """A slice model's calibration is used when it reached its target or its best fit holds the
+    block on every seed (`usable`)."""
+    return bool(fit.get("reached") or fit.get("usable"))
+
+
 def structure_changes(calibration: dict) -> dict:
     """Slice parameters a calibration record sets: those of slice models that reached the target
     or whose best fit holds the block on every seed (`usable`; its errors are in its status). A
     calibration whose section fails is recorded, never used."""
     changes = {}
     for name, fit in calibration.get("slice_models", {}).items():
-        if (fit.get("reached") or fit.get("usable")) and name in SLICE_MODELS:
+        if fit_is_used(fit) and name in SLICE_MODELS:
             changes[f"slice_{SLICE_MODELS[name][0]}"] = float(fit["parameter"])
     return changes
 

@@ -673,6 +673,7 @@ def gap_check_command(
     simulator: Annotated[str, typer.Option(help="Pseudo-observations from: surrogate (short form) or dem (fresh DEM runs)")] = "surrogate",
     surrogate: _GAP_SURROGATE = None,
     workers: Annotated[int, typer.Option(help="Local worker processes for the DEM runs")] = 1,
+    impacts: Annotated[str, typer.Option(help="Impacts per trial, LO-HI (inclusive)")] = "10-30",
     out: Annotated[Optional[str], typer.Option(help="Result JSON (default data/gap/check/check_SIMULATOR_CAMPAIGN.json)")] = None,
     data_dir: Annotated[Optional[str], typer.Option(help="Data directory (campaigns/, gap/)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object")] = False,
@@ -688,9 +689,15 @@ def gap_check_command(
         fail(f"simulator={simulator!r} is not one of surrogate, dem")
     if workers < 1:
         fail(f"workers={workers} is outside the valid range [1, inf)")
-    typer.echo(f"gap check: {trials} trials, seed {seed}, simulator {simulator}", err=True)
     try:
-        summary, path = run_blind_check(trials, seed, surrogate, simulator, workers, data_dir, out)
+        lo, hi = (int(v) for v in impacts.split("-"))
+    except ValueError:
+        fail(f"impacts={impacts!r} is not LO-HI (two integers, e.g. 6-8)")
+    if not 2 <= lo <= hi <= 100:
+        fail(f"impacts={impacts} is outside the valid range 2 <= LO <= HI <= 100")
+    typer.echo(f"gap check: {trials} trials, seed {seed}, simulator {simulator}, {lo}-{hi} impacts a trial", err=True)
+    try:
+        summary, path = run_blind_check(trials, seed, surrogate, simulator, workers, data_dir, out, impacts=(lo, hi))
     except (FileNotFoundError, ValueError) as exc:
         fail(str(exc))
     typer.echo(f"wrote {path}", err=True)

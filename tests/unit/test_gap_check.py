@@ -47,3 +47,37 @@ def test_short_form_on_the_committed_tiny_campaign():
     sur = load_surrogate("effects_tiny")
     s = run_check(6, 0, sur, truth_tables=load_truth_tables("effects_tiny"))
     assert s["trials"] == 6 and s["confusion"]
+
+
+def test_truth_draws_take_the_number_of_impacts_asked_for(table):
+    """A DEM blind trial draws fewer impacts (a full-scale test series has a handful); every
+    series still has a test even when there are fewer impacts than the series drawn."""
+    import numpy as np
+
+    sur = fit_surrogate(table, "synthetic")
+    for k in range(20):
+        cases, series = truth.draw_conditions(np.random.default_rng(k), sur.ranges, "tiny", impacts=(2, 3))
+        assert 2 <= len(cases) <= 3
+        assert sorted(set(series)) == list(range(len(set(series))))   # series 0..n-1, none empty
+    with pytest.raises(ValueError, match="impacts=1-3"):
+        run_check(1, 0, sur, truth_tables=[table], impacts=(1, 3))
+
+
+def test_blind_check_file_keeps_the_other_simulators_scores(tmp_path):
+    """The surrogate trials' scores stay at the top of blind_check.json when the fresh-DEM trials
+    are written (under `dem`, with n_dem_trials), and the other way round."""
+    import json
+
+    from embank_design.gap.api import write_blind_check
+
+    detail = tmp_path / "check" / "x.json"
+    sur = {"simulator": "surrogate", "n_trials": 120, "n_dem_trials": 0, "top1_detectable": 0.8}
+    dem = {"simulator": "dem", "n_trials": 20, "n_dem_trials": 20, "top1_detectable": 0.5}
+    path = write_blind_check(sur, detail, tmp_path)
+    write_blind_check(dem, detail, tmp_path)
+    out = json.loads(path.read_text())
+    assert out["n_trials"] == 120 and out["top1_detectable"] == 0.8
+    assert out["n_dem_trials"] == 20 and out["dem"]["top1_detectable"] == 0.5
+    write_blind_check(dict(sur, top1_detectable=0.9), detail, tmp_path)
+    out = json.loads(path.read_text())
+    assert out["top1_detectable"] == 0.9 and out["n_dem_trials"] == 20 and out["dem"]["n_trials"] == 20

@@ -161,7 +161,7 @@ def _expand_block(block: dict, where: str, geometries: dict, names: dict,
                                                  resolution=resolution,
                                                  materials=p.get("materials")),
                 block=blk, impact_height_m=h, seed=seed, effects=effects,
-                impact_number=impact_number, max_time_s=p.get("max_time_s", 1.5))
+                impact_number=impact_number, max_time_s=p.get("max_time_s", config.DEFAULT_MAX_TIME_S))
         except config.SpecError as exc:
             raise GridError(f"{where}, case {cid}: {exc}") from None
         if h < 0.5 * blk.size_m:

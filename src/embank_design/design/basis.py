@@ -10,6 +10,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from embank_design.files import write_text_atomic
+
 LAWS_SCHEMA = "embank-design/laws/1"
 
 
@@ -43,12 +45,4 @@ def load_laws(path: str | Path | None = None) -> dict:
 def write_laws(laws: dict, paths: list[Path]) -> list[Path]:
     """Write the same laws.json to every path (atomic replace); return the paths written."""
     text = json.dumps(laws, indent=1, sort_keys=False) + "\n"
-    written = []
-    for p in paths:
-        p = Path(p)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        tmp = p.with_suffix(p.suffix + ".tmp")
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(p)
-        written.append(p)
-    return written
+    return [write_text_atomic(p, text) for p in paths]

@@ -7,6 +7,7 @@ import math
 import re
 from pathlib import Path
 
+from embank_design.files import write_text_atomic
 from embank_design.gap.observations import read_observations
 from embank_design.gap.surrogate import load_surrogate
 
@@ -63,23 +64,26 @@ def run_diagnose(observed: str, kind: str = "all", surrogate: str | None = None,
     written = []
     text = json.dumps(result, indent=1)
     if write_data:
-        p = gap_dir(data_dir) / f"{name}.json"
-        p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(text)
-        written.append(p)
+        written.append(write_text_atomic(gap_dir(data_dir) / f"{name}.json", text))
     if out_dir:
         from embank_design.gap.charts import write_charts
 
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        (out / f"{name}.json").write_text(text)
-        written.append(out / f"{name}.json")
+        written.append(write_text_atomic(out / f"{name}.json", text))
         written += write_charts(result, result.get("parity", {}), out)
     return result, written
 
 
+BLIND_CHECK_KEYS = ("n_trials", "n_dem_trials", "top1_detectable", "wrong_commit_rate", "false_positive_rate",
+                    "out_of_library_flagged", "median_shrink", "confusion", "detectability", "model_hash",
+                    "n_detectable", "design_targets", "design_targets_met", "surrogate_cv", "simulator",
+                    "surrogate_campaign", "seed", "impacts_per_trial")
+
+
 def run_blind_check(trials: int, seed: int, surrogate: str | None = None, simulator: str = "surrogate",
-                    workers: int = 1, data_dir=None, out: str | None = None, progress=None) -> tuple[dict, Path]:
+                    workers: int = 1, data_dir=None, out: str | None = None, progress=None,
+                    impacts: tuple[int, int] | None = None) -> tuple[dict, Path]:
     from embank_design.gap.check import run_check
 
     sur = load_surrogate(surrogate, data_dir)
@@ -88,20 +92,36 @@ def run_blind_check(trials: int, seed: int, surrogate: str | None = None, simula
     # the DEM trials' pseudo-observations are kept (each can be re-diagnosed); surrogate ones are
     # reproduced in seconds from the seed
     save = path.parent / f"{path.stem}_observations" if simulator == "dem" else None
+    from embank_design.gap import truth  # noqa: PLC0415
+
     summary = _jsonable(run_check(trials, seed, sur, simulator, workers, data_dir, progress=progress,
-                                  save_dir=save))
+                                  save_dir=save, impacts=impacts or truth.IMPACTS))
     summary["observations_dir"] = str(save.relative_to(gap_dir(data_dir).parent)) if save else None
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(summary, indent=1))
+    write_text_atomic(path, json.dumps(summary, indent=1))
     if out is None:   # DESIGN §12: the scores under data/gap/blind_check.json, the detail beside
-        keys = ("n_trials", "n_dem_trials", "top1_detectable", "wrong_commit_rate", "false_positive_rate",
-                "out_of_library_flagged", "median_shrink", "confusion", "detectability", "model_hash",
-                "n_detectable", "design_targets", "design_targets_met", "surrogate_cv", "simulator",
-                "surrogate_campaign", "seed")
-        short = {k: summary.get(k) for k in keys}
-        short["detail"] = str(path.relative_to(gap_dir(data_dir).parent))
-        (gap_dir(data_dir) / "blind_check.json").write_text(json.dumps(short, indent=1))
+        write_blind_check(summary, path, gap_dir(data_dir))
     return summary, path
+
+
+def write_blind_check(summary: dict, detail: Path, folder: Path) -> Path:
+    """data/gap/blind_check.json: the surrogate trials' scores at the top level, the fresh-DEM
+    trials' scores (reported separately, #13) under `dem`, `n_dem_trials` their number. A
+    check of one simulator keeps what the file holds of the other."""
+    target = folder / "blind_check.json"
+    old = json.loads(target.read_text()) if target.is_file() else {}
+    short = {k: summary.get(k) for k in BLIND_CHECK_KEYS}
+    short["detail"] = str(detail.relative_to(folder.parent))
+    if summary.get("simulator") == "dem":
+        merged = {k: v for k, v in old.items() if k != "dem"} or {k: None for k in BLIND_CHECK_KEYS}
+        merged["n_dem_trials"] = summary["n_trials"]
+        merged["dem"] = short
+    else:
+        merged = dict(short, n_dem_trials=old.get("n_dem_trials", 0))
+        if "dem" in old:
+            merged["dem"] = old["dem"]
+    write_text_atomic(target, json.dumps(merged, indent=1))
+    return target
 
 
 def diagnosis_lines(r: dict) -> list[str]:

@@ -36,11 +36,15 @@ TARGETS = {"top1_single": 0.8, "false_positive_rate": 0.1, "median_shrink_correc
 
 
 def run_check(trials: int, seed: int, sur: Surrogate, simulator: str = "surrogate", workers: int = 1,
-              data_dir=None, truth_tables: list | None = None, progress=None, save_dir=None) -> dict:
+              data_dir=None, truth_tables: list | None = None, progress=None, save_dir=None,
+              impacts: tuple[int, int] = truth.IMPACTS) -> dict:
     """Run `trials` blind trials. simulator: 'surrogate' (short form) or 'dem' (fresh DEM runs at
     the surrogate campaign's resolution, through the campaign runner, campaign
     `gap_check_<resolution>` under data/gap/runs/). save_dir: folder for each trial's observation
-    CSV (what the diagnosis saw), so any trial can be re-diagnosed with `gap diagnose`."""
+    CSV (what the diagnosis saw), so any trial can be re-diagnosed with `gap diagnose`.
+    impacts: inclusive range of the number of impacts a trial draws."""
+    if not (2 <= impacts[0] <= impacts[1] <= 100):
+        raise ValueError(f"impacts={impacts[0]}-{impacts[1]} is outside the valid range 2 <= lo <= hi <= 100")
     if simulator not in ("surrogate", "dem"):
         raise ValueError(f"simulator={simulator!r} is not one of surrogate, dem")
     rng = np.random.default_rng(seed)
@@ -55,7 +59,7 @@ def run_check(trials: int, seed: int, sur: Surrogate, simulator: str = "surrogat
         if kind == "outside" and simulator == "surrogate" and truth.OUTSIDE not in truth_sur.effects:
             kind = "one"  # no out-of-library rows to simulate it from: note below
         t = truth.draw_truth(trng, kind, available)
-        cases, series = truth.draw_conditions(trng, sur.ranges, sur.resolution)
+        cases, series = truth.draw_conditions(trng, sur.ranges, sur.resolution, impacts)
         if simulator == "surrogate":
             up, down, _ = truth.simulate_surrogate(truth_sur, cases, t["effects"], trng)
         else:
@@ -80,6 +84,7 @@ def run_check(trials: int, seed: int, sur: Surrogate, simulator: str = "surrogat
         if progress is not None:
             progress(k + 1, trials)
     summary = summarise(records, trials, seed, simulator, sur, time.perf_counter() - t0)
+    summary["impacts_per_trial"] = list(impacts)
     from embank_design.gap.surrogate import cross_validated_error
 
     try:

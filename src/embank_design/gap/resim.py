@@ -14,11 +14,12 @@ import math
 import numpy as np
 import pandas as pd
 
+from embank_design import config
 from embank_design.config import BlockSpec, CaseSpec, EmbankmentSpec, GeometrySpec, SpecError
 from embank_design.gap.observations import OUTPUTS
 
 
-def case_of(row, resolution: str, effects: tuple = (), max_time_s: float = 1.5) -> CaseSpec:
+def case_of(row, resolution: str, effects: tuple = (), max_time_s: float = config.DEFAULT_MAX_TIME_S) -> CaseSpec:
     """The impact case of an observation row: its block, impact height, geometry and impact number."""
     g = GeometrySpec(height_m=float(row["height_m"]), base_width_m=float(row["base_width_m"]),
                      uphill_face_deg=float(row["uphill_face_deg"]), downhill_face_deg=float(row["downhill_face_deg"]),
@@ -39,7 +40,7 @@ def pick_rows(obs: pd.DataFrame, n: int) -> np.ndarray:
     return order[np.linspace(0, len(order) - 1, n).round().astype(int)]
 
 
-def make_resimulator(n_cases: int, resolution: str, workers: int = 1, data_dir=None, max_time_s: float = 1.5):
+def make_resimulator(n_cases: int, resolution: str, workers: int = 1, data_dir=None, max_time_s: float = config.DEFAULT_MAX_TIME_S):
     """A `resimulate(obs, effect, row_strengths)` for `diagnose`: per-row RMS log errors from the DEM."""
     from embank_design.campaign.runners import make_case_runner
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from embank_design import config
 from embank_design.gap import effects as fx
 from embank_design.gap.observations import OUTPUTS
 
@@ -266,9 +267,12 @@ def _geometry_of(t: pd.DataFrame) -> dict:
 
 
 def _max_time(t: pd.DataFrame) -> float:
-    """Longest simulated impact time of the campaign, rounded up to 0.5 s [s]."""
+    """Longest simulated impact time of the campaign, rounded up to 0.5 s [s]; the rows of a
+    campaign CSV do not carry it, and then the default maximum time (config.DEFAULT_MAX_TIME_S,
+    what every shipped campaign runs to). It was 1.5 s, the old default, until session 5: the DEM
+    re-runs of `gap diagnose` then ended before a thrown-up block came to rest."""
     if "impact_time_s" not in t or t["impact_time_s"].isna().all():
-        return 1.5
+        return float(config.DEFAULT_MAX_TIME_S)
     return float(max(0.5, math.ceil(float(t["impact_time_s"].max()) * 2.0 - 0.01) / 2.0))
 
 

@@ -25,6 +25,7 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
+from embank_design import config
 from embank_design.config import BlockSpec, CaseSpec, EmbankmentSpec, GeometrySpec
 from embank_design.gap import effects as fx
 
@@ -102,11 +103,15 @@ def draw_truth(rng: np.random.Generator, kind: str, available: tuple[str, ...]) 
     raise ValueError(f"kind={kind!r} is not one of none, one, two, outside")
 
 
-def draw_conditions(rng: np.random.Generator, ranges: dict, resolution: str) -> tuple[list[CaseSpec], np.ndarray]:
-    """10–30 impacts in 2–4 series at off-grid conditions inside the campaign's ranges (its
-    geometry; energy, mass and impact height drawn uniformly, log-uniformly for energy and mass)."""
-    n = int(rng.integers(10, 31))
-    n_series = int(rng.integers(2, 5))
+IMPACTS = (10, 30)       # impacts per trial, inclusive range
+
+def draw_conditions(rng: np.random.Generator, ranges: dict, resolution: str,
+                    impacts: tuple[int, int] = IMPACTS) -> tuple[list[CaseSpec], np.ndarray]:
+    """`impacts` (inclusive range; 10–30) impacts in 2–4 series at off-grid conditions inside the
+    campaign's ranges (its geometry; energy, mass and impact height drawn uniformly,
+    log-uniformly for energy and mass)."""
+    n = int(rng.integers(impacts[0], impacts[1] + 1))
+    n_series = min(int(rng.integers(2, 5)), n)
     series = np.sort(rng.integers(0, n_series, n))
     series[:n_series] = np.arange(n_series)  # every series has a test
     geom = GeometrySpec(**ranges["geometry"])
@@ -129,7 +134,7 @@ def draw_conditions(rng: np.random.Generator, ranges: dict, resolution: str) -> 
             v = float(np.clip(v, 5.0, 45.0))
         cases.append(CaseSpec(embankment=EmbankmentSpec(geometry=geom, resolution=resolution),
                               block=BlockSpec(mass_kg=p["mass"], velocity_m_s=v, shape=p["shape"]),
-                              impact_height_m=p["h"], seed=p["seed"], max_time_s=ranges.get("max_time_s", 1.5)))
+                              impact_height_m=p["h"], seed=p["seed"], max_time_s=ranges.get("max_time_s", config.DEFAULT_MAX_TIME_S)))
     return cases, series
 
 

@@ -33,7 +33,13 @@ MIN_TIME_S = 0.25      # never stop before this much impact time [s]
 # ones; those rows are limit-state rows, which the design laws leave out (design/laws.py).
 # A departure from DESIGN §6, which ends a run at rest or at its maximum time only: a collapse
 # that is certain is not simulated to its end (3 s cost 40 s; the verdict is known at 0.25 s).
-ENDED_BY = ("rest", "escape", "rupture", "max_time")
+# "clear" (a second departure, #14): the embankment is at rest and the block, thrown back on the
+# uphill side, has too little energy to reach the footprint again (block_clear). What is left is
+# a block rolling on the uphill ground: it cannot change the verdict or any measured output,
+# and following it cost half of a holding run (Meano: 3.36 s simulated, at rest from 1.7 s).
+# Such a run counts as settled (the embankment is at rest; the block is stopped on the uphill
+# side, DESIGN §6 `block_stopped`).
+ENDED_BY = ("rest", "clear", "escape", "rupture", "max_time")
 # History records (block velocity → impact force and duration, metrics.impact_force): every
 # RECORD_FINE_S during the first RECORD_FINE_UNTIL_S of the impact, so that the force's 5 ms
 # moving average sees 20 samples whatever the time step (40 steps, as before, were 1.2–1.7 ms
@@ -78,7 +84,8 @@ def _earlier_impact(built: Built, case: CaseSpec, sblock, member_r: float) -> No
     t_end = model.time_s + case.max_time_s
     t_min = model.time_s + MIN_TIME_S
     model.run(time_s=case.max_time_s, chunk=400,
-              until=lambda m: m.time_s > t_min and (m.kinetic_energy() < REST_FRACTION * e_in or m.time_s > t_end))
+              until=lambda m: m.time_s > t_min and (m.kinetic_energy() < REST_FRACTION * e_in or m.time_s > t_end
+                                                     or block_clear(m, case, clump, sblock.size_m, e_in)))
     model.remove_clump(clump)
     model.set_phase(local_damping=0.7, dt_safety=0.25)
     settle(model, 0.1, ratio=1e-3)
@@ -194,6 +201,9 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
         if e["kinetic"] < REST_FRACTION * e_in and _block_in_contact(m, members, member_r):
             ended_by[0] = "rest"
             return True
+        if stop_on_verdict and not escaped[0] and block_clear(m, case, clump, sblock.size_m, e_in, e["kinetic"]):
+            ended_by[0] = "clear"
+            return True
         fixed = verdict_fixed(m)
         if fixed is not None:
             ended_by[0] = fixed
@@ -258,7 +268,7 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     f_peak, duration, t_end_pen = metrics.impact_force(t, np.asarray(hist["bvx"]), np.asarray(hist["bvy"]), v_in,
                                                        sblock.mass_per_m_kg, model.g)
     sp = g.thickness_at(case.impact_height_m)
-    settled = ended_by[0] == "rest"
+    settled = ended_by[0] in ("rest", "clear")
     stopped = (not escaped[0]) and settled
     elastic0 = model._ref["elastic"]
     out = {
@@ -320,6 +330,25 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     history = {k: np.asarray(v) for k, v in hist.items()}
     history["snapshots"] = snaps
     return ImpactRun(case, built, out, before, after, history, broken_xy)
+
+
+def block_clear(model, case: CaseSpec, clump: int, size_m: float, e_in_J: float,
+                kinetic_J: float | None = None) -> bool:
+    """The block can no longer touch the footprint and the embankment is at rest: the block's
+    centre is on the uphill side of the uphill face, its energy height (centre height plus all
+    its kinetic energy, spin included, turned into height: an upper bound, since nothing but
+    friction and damping acts on it) is more than one block size below the impact point, and the
+    kinetic energy of everything but the block is under REST_FRACTION of the input."""
+    c = model.clumps
+    g = case.embankment.geometry
+    y = float(c.y[clump])
+    if c.x[clump] > g.uphill_face_x(min(max(y, 0.0), g.height_m)):
+        return False
+    ke_block = 0.5 * c.m[clump] * (c.vx[clump] ** 2 + c.vy[clump] ** 2) + 0.5 * c.I[clump] * c.w[clump] ** 2
+    if y + ke_block / (c.m[clump] * model.g) >= case.impact_height_m - size_m:
+        return False
+    kinetic = model.kinetic_energy() if kinetic_J is None else kinetic_J
+    return kinetic - ke_block < REST_FRACTION * e_in_J
 
 
 def _ruptured_layers(built: Built, broken: np.ndarray, broken_before: np.ndarray) -> int:

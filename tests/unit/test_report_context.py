@@ -162,4 +162,9 @@ def test_the_blind_check_is_summarised_in_the_gap_section_and_is_not_a_diagnosis
              "wrong_commit_rate": 0.1, "false_positive_rate": 0.05, "out_of_library_flagged": 1.0,
              "median_shrink": 0.61}
     text = gap_block([("reference_tests_measured", {"best_effect": None, "shrink": {}})], blind)["text"]
-    assert "120 trials, 0 of them fresh DEM runs" in text and "top-1 0.82" in text and not text.endswith(".")
+    assert "on 120 surrogate trials: top-1 0.82" in text and "fresh DEM" not in text and not text.endswith(".")
+    dem = dict(blind, n_trials=20, n_dem_trials=20, top1_detectable=0.5, n_detectable=4)
+    text = gap_block([("reference_tests_measured", {"best_effect": None, "shrink": {}})],
+                     dict(blind, n_dem_trials=20, dem=dem))["text"]
+    assert "on 120 surrogate trials: top-1 0.82" in text
+    assert "On 20 trials whose observations are fresh DEM runs: top-1 0.50 on the 4 detectable" in text

@@ -155,12 +155,17 @@ def gap_block(docs: list[tuple[str, dict]], blind: dict | None = None) -> dict:
     check = ""   # the blind check's scores, appended to the text as a sentence of its own
     if blind:
         f = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
-        check = (f". Blind check of the diagnosis ({blind.get('n_trials')} trials, {blind.get('n_dem_trials') or 0} "
-                 f"of them fresh DEM runs): top-1 {f(blind.get('top1_detectable'))} on the "
-                 f"{blind.get('n_detectable')} detectable trials, wrong named effect in "
-                 f"{f(blind.get('wrong_commit_rate'))} of all trials, false positives "
-                 f"{f(blind.get('false_positive_rate'))}, out-of-library flagged "
-                 f"{f(blind.get('out_of_library_flagged'))}, median shrink {f(blind.get('median_shrink'))}")
+
+        def scores(b: dict) -> str:
+            return (f"top-1 {f(b.get('top1_detectable'))} on the {b.get('n_detectable')} detectable trials, "
+                    f"wrong named effect in {f(b.get('wrong_commit_rate'))} of all trials, false positives "
+                    f"{f(b.get('false_positive_rate'))}, out-of-library flagged "
+                    f"{f(b.get('out_of_library_flagged'))}, median shrink {f(b.get('median_shrink'))}")
+
+        check = f". Blind check of the diagnosis on {blind.get('n_trials')} surrogate trials: {scores(blind)}"
+        if blind.get("dem"):
+            check += (f". On {blind['dem'].get('n_trials')} trials whose observations are fresh DEM runs: "
+                      f"{scores(blind['dem'])}")
     if not docs:
         return {"available": False, "text": NOT_AVAILABLE + ": no sim-to-real gap diagnosis in data/gap/" + check,
                 "rows": []}

@@ -452,21 +452,31 @@ def campaign_status_command(
 @campaign_app.command("prune")
 def campaign_prune_command(
     name: _CAMPAIGN_NAME = "default",
+    ended_by: Annotated[Optional[str], typer.Option(
+        help="Also delete the current rows that ended this way (one of rest, clear, escape, rupture, "
+             "max_time), to run them again after a change of how runs end")] = None,
     data_dir: _DATA_DIR = None,
 ) -> None:
     """Delete the stale rows of a campaign (computed with another model than the current one),
     so that the CSV holds one model's design basis."""
     from embank_design.campaign.status import campaign_status
     from embank_design.campaign.store import StoreError
+    from embank_design.impact.runner import ENDED_BY
 
+    if ended_by is not None and ended_by not in ENDED_BY:
+        fail(f"ended_by={ended_by!r} is not one of {', '.join(ENDED_BY)}")
     camp, store = _campaign_open(name, data_dir)
     try:
         st = campaign_status(camp, store)
-        n = store.prune(st.stale)
+        stale = set(st.stale)
+        ended = [r["case_id"] for r in store.rows().values()
+                 if ended_by is not None and r.get("ended_by") == ended_by and r["case_id"] not in stale]
+        n = store.prune(list(st.stale) + ended)
     except StoreError as exc:
         fail(str(exc))
-    typer.echo(f"campaign {camp.name}: deleted {n} stale rows (another model than "
-               f"{', '.join(st.model_hashes)}); {len(st.done)} current rows kept ({store.path})")
+    typer.echo(f"campaign {camp.name}: deleted {n} rows: {len(st.stale)} stale (another model than "
+               f"{', '.join(st.model_hashes)})" + (f", {len(ended)} that ended by {ended_by}" if ended_by else "")
+               + f" ({store.path})")
 
 
 # --- design: size --------------------------------------------------------------------------------

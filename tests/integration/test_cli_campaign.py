@@ -227,3 +227,30 @@ def test_stopping_a_campaign_stops_its_workers(tmp_path, sig):
             except ProcessLookupError:
                 pass
         proc.wait()
+
+
+def ends_by_energy(case: config.CaseSpec) -> dict:
+    """Runs above 1000 kJ 'reach their maximum time'."""
+    out = _outputs(case, "fast")
+    out["ended_by"] = "max_time" if case.block.energy_J > 1.0e6 else "rest"
+    return out
+
+
+def test_prune_by_how_runs_ended_then_run_them_again(tmp_path, monkeypatch):
+    """After a change of how runs end, the rows whose verdict it can change are deleted and run
+    again; the others stay."""
+    monkeypatch.setenv("EMBANK_DATA_DIR", str(tmp_path))
+    res = runner.invoke(app, ["campaign", "run", str(TINY), "--workers", "0", "--case-function", f"{MODULE}:ends_by_energy"])
+    assert res.exit_code == 0, res.output
+    df = pd.read_csv(tmp_path / "campaigns" / "tiny.csv")
+    n_max = int((df["ended_by"] == "max_time").sum())
+    assert 0 < n_max < len(df)
+    res = runner.invoke(app, ["campaign", "prune", str(TINY), "--ended-by", "max_time"])
+    assert res.exit_code == 0, res.output
+    assert f"{n_max} that ended by max_time" in res.output
+    left = pd.read_csv(tmp_path / "campaigns" / "tiny.csv")
+    assert len(left) == len(df) - n_max and (left["ended_by"] == "rest").all()
+    res = runner.invoke(app, ["campaign", "run", str(TINY), "--workers", "0", "--case-function", f"{MODULE}:fast_fake"])
+    assert f"ran {n_max}, failed 0, already done {len(left)}" in res.output, res.output
+    res = runner.invoke(app, ["campaign", "prune", str(TINY), "--ended-by", "sideways"])
+    assert res.exit_code == 2 and "ended_by='sideways' is not one of rest, clear" in res.output

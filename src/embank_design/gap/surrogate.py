@@ -72,7 +72,9 @@ def parse_effects(text) -> dict[str, float]:
 @dataclass
 class Surrogate:
     """The fitted surrogate (see module docstring). `sigma[k]`: residual scatter of log y_k;
-    `seed_sigma[k]`: seed scatter of log y_k (None without repeated seeds)."""
+    `seed_sigma[k]`: seed scatter of log y_k (None without repeated seeds); `cv_sigma[k]`: its
+    cross-validated error of log y_k on rows it was not fitted to (load_surrogate; empty when
+    not computed)."""
 
     campaign: str
     resolution: str
@@ -87,6 +89,7 @@ class Surrogate:
     n_rows: int
     effects: tuple = field(default_factory=tuple)
     extra_doses: dict = field(default_factory=dict)   # name -> dose(strength, x) beyond the library
+    cv_sigma: dict = field(default_factory=dict)
 
     # ---- design matrix ----------------------------------------------------------------------
     def z(self, x: dict) -> np.ndarray:
@@ -136,8 +139,14 @@ class Surrogate:
         return out
 
     def noise(self, output: str) -> float:
-        """Simulator noise of log y: the larger of the fit's residual scatter and the seed scatter."""
-        return float(max(self.sigma[output], self.seed_sigma.get(output) or 0.0))
+        """Simulator noise of log y: the largest of the fit's residual scatter, the seed scatter
+        and the cross-validated error. The last is what a prediction at a new condition misses
+        by; on the effects campaign it is 1.3x the residual scatter (0.64 vs 0.48 for the
+        penetration), and the 20 blind trials from fresh DEM runs (session 5), diagnosed
+        against the residual scatter alone, named a wrong effect in 6 of 20 and a false one in
+        1 of 4 null trials: the surrogate's own error read as an effect."""
+        return float(max(self.sigma[output], self.seed_sigma.get(output) or 0.0,
+                         self.cv_sigma.get(output) or 0.0))
 
     def extrapolation(self, x: dict) -> np.ndarray:
         """True where a condition lies outside the training ranges (0.1 margin in ln E and ln m, 10 %
@@ -312,7 +321,10 @@ def load_surrogate(name: str | None = None, data_dir: str | Path | None = None) 
         raise FileNotFoundError(f"surrogate campaign={name!r}: {path} does not exist; run "
                                 f"`embank-design campaign run {name} --workers 1` first")
     table = pd.read_csv(path)
-    return fit_surrogate(table, name)
+    sur = fit_surrogate(table, name)
+    cv = cross_validated_error(table, name)
+    sur.cv_sigma = {o: v["cv_rms_log"] for o, v in cv.items() if v["cv_rms_log"] is not None}
+    return sur
 
 
 def cross_validated_error(table: pd.DataFrame, campaign: str = "campaign", k: int = 5, seed: int = 0) -> dict:

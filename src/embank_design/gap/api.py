@@ -204,7 +204,7 @@ def check_lines(s: dict) -> list[str]:
              scored("false_positive_rate", "false positives, null trials"),
              scored("out_of_library_flagged", "out-of-library flagged"),
              scored("median_shrink", "median held-out shrink, detectable trials"),
-             "  surrogate's own 5-fold CV error of log y (noise): " + ", ".join(
+             "  surrogate's own 5-fold CV error of log y (its residual scatter): " + ", ".join(
                  f"{o.replace('_m', '')} {v['cv_rms_log']:.3f} ({v['noise_log']:.3f})"
                  for o, v in (s.get("surrogate_cv") or {}).items() if v.get("cv_rms_log") is not None),
              "  detectability (shift / noise at the truth's middle strength, by energy): " + "; ".join(

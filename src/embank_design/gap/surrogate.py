@@ -141,10 +141,10 @@ class Surrogate:
     def noise(self, output: str) -> float:
         """Simulator noise of log y: the largest of the fit's residual scatter, the seed scatter
         and the cross-validated error. The last is what a prediction at a new condition misses
-        by; on the effects campaign it is 1.3x the residual scatter (0.64 vs 0.48 for the
-        penetration), and the 20 blind trials from fresh DEM runs (session 5), diagnosed
-        against the residual scatter alone, named a wrong effect in 6 of 20 and a false one in
-        1 of 4 null trials: the surrogate's own error read as an effect."""
+        by; on the effects campaign it is 1.2-1.3x the residual scatter (penetration 0.645 vs
+        0.521, downhill 0.620 vs 0.511), and the 20 blind trials from fresh DEM runs (session 5,
+        seed 0), diagnosed against the residual scatter alone, named a wrong effect in 6 of 20
+        and a false one in 1 of 4 null trials: the surrogate's own error read as an effect."""
         return float(max(self.sigma[output], self.seed_sigma.get(output) or 0.0,
                          self.cv_sigma.get(output) or 0.0))
 

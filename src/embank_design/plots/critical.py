@@ -44,10 +44,18 @@ def plot_critical_energy(ax: Axes, critical: pd.DataFrame, brackets: pd.DataFram
             if both.any():
                 ax.vlines(x[both], lo[both], hi[both], color=c, lw=3, alpha=0.35,
                           label=None if label is None else label + " (bracket)")
-            ax.plot(x[np.isfinite(lo) & ~both], lo[np.isfinite(lo) & ~both], "^", color=c, alpha=0.6)
+                label = None
+            # a legend entry only for a marker drawn, each with the bound it stands for (a group with
+            # lower bounds only was listed under the upper bound's triangle)
+            lower = np.isfinite(lo) & ~both
+            if lower.any():
+                ax.plot(x[lower], lo[lower], "^", color=c, alpha=0.6,
+                        label=None if label is None else label + " (no run failed: E_crit above)")
+                label = None
             upper = np.isfinite(hi) & ~both
-            ax.plot(x[upper], hi[upper], "v", color=c, alpha=0.8, ms=7,
-                    label=None if label is None or both.any() else label + " (all runs failed: E_crit below)")
+            if upper.any():
+                ax.plot(x[upper], hi[upper], "v", color=c, alpha=0.8, ms=7,
+                        label=None if label is None else label + " (all runs failed: E_crit below)")
     if mark is not None:
         ax.plot([mark["sp_over_h"]], [mark["energy_kJ"]], "*", ms=12, color=style.DESIGN_COLOUR,
                 label=mark.get("label", "this design (E_d)"), zorder=5)

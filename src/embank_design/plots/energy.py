@@ -37,6 +37,16 @@ def plot_response_vs_energy(ax: Axes, points: pd.DataFrame, lines: list[LawLine]
     groups = sorted(points.groupby(list(by)).groups) if len(points) else []
     groups = [k if isinstance(k, tuple) else (k,) for k in groups]
     e_max = float(points["energy_kJ"].max()) if len(points) else 1.0
+    # limit-state runs (collapsed: block not stopped or the section destroyed) are drawn as
+    # crosses, and the axis is scaled on the runs that held: a destroyed face reads a "footprint"
+    # of ~10 m, which squashed every law into the bottom tenth of the plot
+    limit = points["collapsed"].astype(str).str.lower().isin(("true", "1")).to_numpy() \
+        if "collapsed" in points and len(points) else np.zeros(len(points), dtype=bool)
+    held = points[output].to_numpy(float)[~limit] if len(points) else np.zeros(0)
+    y_top = 1.2 * float(np.nanmax(held)) if len(held) and np.isfinite(held).any() else None
+    if y_top is not None and mark is not None and mark.get("value_m") is not None:
+        y_top = max(y_top, 1.1 * float(mark.get("upper_m") or mark["value_m"]))
+    n_off = 0
     if mark is not None:
         e_max = max(e_max, float(mark["energy_kJ"]))
     for i, key in enumerate(groups):
@@ -47,8 +57,15 @@ def plot_response_vs_energy(ax: Axes, points: pd.DataFrame, lines: list[LawLine]
         kw = dict(zip(by, key))
         c = style.colour(i)
         marker = style.SHAPE_MARKERS.get(kw.get("shape", g["shape"].iloc[0] if "shape" in g else ""), "o")
-        ax.plot(g["energy_kJ"], g[output], marker, color=c, mfc="none", mew=1.1,
+        lim = limit[sel]
+        ax.plot(g["energy_kJ"][~lim], g[output][~lim], marker, color=c, mfc="none", mew=1.1,
                 label=group_label(**kw))
+        if lim.any():
+            y = g[output][lim].to_numpy(float)
+            off = y_top is not None and y > y_top
+            n_off += int(np.sum(off)) if y_top is not None else 0
+            ax.plot(g["energy_kJ"][lim], np.where(off, y_top, y) if y_top is not None else y, "x",
+                    color=c, mew=1.3, clip_on=False)
         for law in lines:
             if law.output == output and all(np.isclose(getattr(law, col), val) if col != "shape"
                                             else law.shape == val for col, val in kw.items()):
@@ -70,10 +87,13 @@ def plot_response_vs_energy(ax: Axes, points: pd.DataFrame, lines: list[LawLine]
             ax.errorbar([mark["energy_kJ"]], [mark["value_m"]], yerr=yerr, fmt="*", ms=11,
                         color=style.DESIGN_COLOUR, capsize=3, label=mark.get("label", "this design"),
                         zorder=5)
+    if limit.any():
+        ax.plot([], [], "x", color="0.3", mew=1.3,
+                label="collapsed" + (f" ({n_off} at the top: off scale)" if n_off else ""))
     ax.set_xlabel("Impact energy E [kJ]")
     ax.set_ylabel(OUTPUT_LABELS.get(output, output))
     ax.set_xlim(left=0.0)
-    ax.set_ylim(bottom=0.0)
+    ax.set_ylim(bottom=0.0, top=y_top)
     if groups or mark is not None:
         ax.legend(loc="upper left")
     return ax

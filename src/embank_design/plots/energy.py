@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.axes import Axes
 
+from embank_design.design.table import SP_H_DECIMALS
 from embank_design.plots import style
 from embank_design.plots.inputs import OUTPUT_LABELS, LawLine
 
@@ -23,6 +24,16 @@ def group_label(mass_kg: float | None = None, shape: str | None = None,
     if sp_over_h is not None:
         parts.append(f"sp/h = {sp_over_h:.2f}")
     return ", ".join(parts)
+
+
+def _same(column: str, law_value, group_value) -> bool:
+    """A law belongs to a plotted group: the law's sp/h is rounded as the laws group runs
+    (design/table.py SP_H_DECIMALS), the runs' is not (0.818 vs 0.8177: no line was drawn)."""
+    if column == "shape":
+        return law_value == group_value
+    if column == "sp_over_h":
+        return round(float(law_value), SP_H_DECIMALS) == round(float(group_value), SP_H_DECIMALS)
+    return bool(np.isclose(law_value, group_value))
 
 
 def plot_response_vs_energy(ax: Axes, points: pd.DataFrame, lines: list[LawLine], output: str,
@@ -67,8 +78,7 @@ def plot_response_vs_energy(ax: Axes, points: pd.DataFrame, lines: list[LawLine]
             ax.plot(g["energy_kJ"][lim], np.where(off, y_top, y) if y_top is not None else y, "x",
                     color=c, mew=1.3, clip_on=False)
         for law in lines:
-            if law.output == output and all(np.isclose(getattr(law, col), val) if col != "shape"
-                                            else law.shape == val for col, val in kw.items()):
+            if law.output == output and all(_same(col, getattr(law, col), val) for col, val in kw.items()):
                 # solid over the energies the law was fitted on, dotted beyond (extrapolation)
                 lo = law.energy_min_kJ if law.energy_min_kJ is not None else 0.0
                 hi = law.energy_max_kJ if law.energy_max_kJ is not None else e_max * 1.05
@@ -89,13 +99,13 @@ def plot_response_vs_energy(ax: Axes, points: pd.DataFrame, lines: list[LawLine]
                         zorder=5)
     if limit.any():
         ax.plot([], [], "x", color="0.3", mew=1.3,
-                label="collapsed" + (f" ({n_off} at the top: off scale)" if n_off else ""))
+                label="collapsed" + (f" ({n_off} off scale)" if n_off else ""))
     ax.set_xlabel("Impact energy E [kJ]")
     ax.set_ylabel(OUTPUT_LABELS.get(output, output))
     ax.set_xlim(left=0.0)
     ax.set_ylim(bottom=0.0, top=y_top)
-    if groups or mark is not None:
-        ax.legend(loc="upper left")
+    if groups or mark is not None:   # many groups (sp/h): two columns, small, so the points show
+        ax.legend(loc="upper left", ncol=2 if len(groups) > 6 else 1, fontsize=7 if len(groups) > 6 else None)
     return ax
 
 

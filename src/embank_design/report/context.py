@@ -254,6 +254,10 @@ LIMITATIONS = (
     "Single impact on an intact section; repeated impacts, block rotation and rebound are "
     "not part of the checks.",
     "Foundation, bearing capacity and global stability are not computed.",
+    "Unreinforced sections are not sized: the model's unreinforced section slumps under its own "
+    "weight once its formwork is released (its fill bonds, calibrated on element tests, break "
+    "there; the real unreinforced Meano section stood), so every unreinforced run of the basis "
+    "is a collapse.",
     "Results outside the ranges of the DEM campaign are extrapolations and are flagged as such.",
 )
 

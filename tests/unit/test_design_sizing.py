@@ -142,3 +142,22 @@ def test_critical_energy_respects_the_campaigns_own_runs_of_the_same_block_and_s
             assert e <= b["hi_kJ"] + 1e-9
     far = _critical_energy(crit, entry, 12345.0, 1.0)   # no group of this mass: the pooled model
     assert far[2] == "pooled model of bracketed groups"
+
+
+def test_a_family_whose_every_run_collapsed_is_refused_with_why(laws):
+    """The basis ran unreinforced sections and none held: the refusal says that (not "not in
+    the design basis"), with the lowest energy that collapsed."""
+    import copy
+
+    from embank_design.design.basis import BasisInsufficient
+    from embank_design.design.sizing import _family
+
+    broken = copy.deepcopy(laws)
+    broken["pooled"].pop("cubic/unreinforced", None)
+    broken["critical"]["brackets"].append({"mass_kg": 5000.0, "shape": "cubic", "sp_over_h": 0.82,
+                                           "reinforced": False, "status": "all_collapsed", "lo_kJ": None,
+                                           "hi_kJ": 62.5})
+    with pytest.raises(BasisInsufficient, match=r"every cubic/unreinforced run .* down to 62.5 kJ.*slumps"):
+        _family(broken, "cubic", False)
+    with pytest.raises(SpecError, match="not in the design basis"):   # never ran: not in the basis
+        _family(broken, "spherical", False)

@@ -85,6 +85,16 @@ def _family(laws: dict, shape: str, reinforced: bool) -> tuple[str, dict, dict]:
         have = ", ".join(k for k, v in pooled.items() if v and all(v["models"].values())) or "none"
         if have == "none":
             raise BasisInsufficient(_no_holding_runs(laws, fam))
+        ran = [b for b in laws.get("critical", {}).get("brackets", [])
+               if f"{b['shape']}/{'reinforced' if b['reinforced'] else 'unreinforced'}" == fam]
+        if ran:   # the campaign ran this family, and no run of it held: say so, not "not in the basis"
+            lowest = min((b["hi_kJ"] for b in ran if b.get("hi_kJ")), default=None)
+            raise BasisInsufficient(
+                f"no {fam} section can be sized: every {fam} run of the design basis reached the limit "
+                f"state ({len(ran)} group(s){f', down to {lowest:g} kJ' if lowest else ''}), so no "
+                f"displacement law could be fitted (available: {have})" +
+                ("; the model's unreinforced section slumps under its own weight once its formwork is "
+                 "released (README, status)" if fam.endswith("/unreinforced") else ""))
         raise SpecError(f"shape={shape!r} ({fam}) is not in the design basis (available: {have})")
     crit = dict(laws.get("critical", {}).get("models", {}).get(fam, {}))
     crit["brackets"] = [b for b in laws.get("critical", {}).get("brackets", [])

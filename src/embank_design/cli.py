@@ -703,8 +703,6 @@ def gap_check_command(
         lo, hi = (int(v) for v in impacts.split("-"))
     except ValueError:
         fail(f"impacts={impacts!r} is not LO-HI (two integers, e.g. 6-8)")
-    if not 2 <= lo <= hi <= 100:
-        fail(f"impacts={impacts} is outside the valid range 2 <= LO <= HI <= 100")
     typer.echo(f"gap check: {trials} trials, seed {seed}, simulator {simulator}, {lo}-{hi} impacts a trial", err=True)
     try:
         summary, path = run_blind_check(trials, seed, surrogate, simulator, workers, data_dir, out, impacts=(lo, hi))

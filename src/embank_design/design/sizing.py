@@ -19,6 +19,7 @@ from embank_design.design.basis import BasisInsufficient
 from embank_design.design.factors import PartialFactors, design_block
 from embank_design.design.independent import braking_estimate, kar_penetration_m
 from embank_design.design.pooled import predict, variables
+from embank_design.design.table import family_key
 
 DEFAULT_IMPACT_HEIGHT_M = 2.0   # passing height when no trajectory study: Japanese handbook value
 LAYER_THICKNESS_M = 0.6         # compacted layer thickness of the seed's embankment [m]
@@ -78,34 +79,31 @@ class SizingInput:
 
 
 def _family(laws: dict, shape: str, reinforced: bool) -> tuple[str, dict, dict]:
-    fam = f"{shape}/{'reinforced' if reinforced else 'unreinforced'}"
+    fam = family_key({"shape": shape, "reinforced": reinforced})
+    brackets = [b for b in laws.get("critical", {}).get("brackets", []) if family_key(b) == fam]
     pooled = laws.get("pooled", {})
     entry = pooled.get(fam)
     if not entry or not all(entry["models"].get(k) for k in ("uphill_penetration_m", "downhill_displacement_m")):
         have = ", ".join(k for k, v in pooled.items() if v and all(v["models"].values())) or "none"
         if have == "none":
-            raise BasisInsufficient(_no_holding_runs(laws, fam))
-        ran = [b for b in laws.get("critical", {}).get("brackets", [])
-               if f"{b['shape']}/{'reinforced' if b['reinforced'] else 'unreinforced'}" == fam]
-        if ran:   # the campaign ran this family, and no run of it held: say so, not "not in the basis"
-            lowest = min((b["hi_kJ"] for b in ran if b.get("hi_kJ")), default=None)
+            raise BasisInsufficient(_no_holding_runs(brackets, fam))
+        if brackets:   # the campaign ran this family, and no run of it held: say so, not "not in the basis"
+            lowest = min((b["hi_kJ"] for b in brackets if b.get("hi_kJ")), default=None)
             raise BasisInsufficient(
                 f"no {fam} section can be sized: every {fam} run of the design basis reached the limit "
-                f"state ({len(ran)} group(s){f', down to {lowest:g} kJ' if lowest else ''}), so no "
+                f"state ({len(brackets)} group(s){f', down to {lowest:g} kJ' if lowest else ''}), so no "
                 f"displacement law could be fitted (available: {have})" +
                 ("; the model's unreinforced section slumps under its own weight once its formwork is "
                  "released (README, status)" if fam.endswith("/unreinforced") else ""))
         raise SpecError(f"shape={shape!r} ({fam}) is not in the design basis (available: {have})")
     crit = dict(laws.get("critical", {}).get("models", {}).get(fam, {}))
-    crit["brackets"] = [b for b in laws.get("critical", {}).get("brackets", [])
-                        if f"{b['shape']}/{'reinforced' if b['reinforced'] else 'unreinforced'}" == fam]
+    crit["brackets"] = brackets
     return fam, entry, crit
 
 
-def _no_holding_runs(laws: dict, fam: str) -> str:
-    """Why a basis without any displacement law cannot size anything, with its critical energies."""
-    brackets = laws.get("critical", {}).get("brackets", [])
-    worst = [b for b in brackets if f"{b['shape']}/{'reinforced' if b['reinforced'] else 'unreinforced'}" == fam]
+def _no_holding_runs(worst: list[dict], fam: str) -> str:
+    """Why a basis without any displacement law cannot size anything, with the critical energies
+    of the family's brackets `worst`."""
     hi = max((b["hi_kJ"] for b in worst if b.get("hi_kJ")), default=None)
     held = [b["lo_kJ"] for b in worst if b.get("lo_kJ")]
     crit = (f"; the highest energy any {fam} section held is {max(held):g} kJ" if held else "")

@@ -97,7 +97,6 @@ def run_blind_check(trials: int, seed: int, surrogate: str | None = None, simula
     summary = _jsonable(run_check(trials, seed, sur, simulator, workers, data_dir, progress=progress,
                                   save_dir=save, impacts=impacts or truth.IMPACTS))
     summary["observations_dir"] = str(save.relative_to(gap_dir(data_dir).parent)) if save else None
-    path.parent.mkdir(parents=True, exist_ok=True)
     write_text_atomic(path, json.dumps(summary, indent=1))
     if out is None:   # DESIGN §12: the scores under data/gap/blind_check.json, the detail beside
         write_blind_check(summary, path, gap_dir(data_dir))

@@ -87,8 +87,8 @@ def run_check(trials: int, seed: int, sur: Surrogate, simulator: str = "surrogat
     summary["impacts_per_trial"] = list(impacts)
     from embank_design.gap.surrogate import cross_validated_error
 
-    try:
-        summary["surrogate_cv"] = cross_validated_error(tables[0], sur.campaign)
+    try:   # load_surrogate has computed it on the same campaign table; a surrogate fitted by hand has not
+        summary["surrogate_cv"] = sur.cv or cross_validated_error(tables[0], sur.campaign)
     except (ValueError, np.linalg.LinAlgError) as exc:
         summary["surrogate_cv"] = {"error": str(exc)}
     return summary

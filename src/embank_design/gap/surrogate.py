@@ -72,9 +72,9 @@ def parse_effects(text) -> dict[str, float]:
 @dataclass
 class Surrogate:
     """The fitted surrogate (see module docstring). `sigma[k]`: residual scatter of log y_k;
-    `seed_sigma[k]`: seed scatter of log y_k (None without repeated seeds); `cv_sigma[k]`: its
-    cross-validated error of log y_k on rows it was not fitted to (load_surrogate; empty when
-    not computed)."""
+    `seed_sigma[k]`: seed scatter of log y_k (None without repeated seeds); `cv[k]`: its
+    cross-validated error of log y_k on rows it was not fitted to (`cross_validated_error`, set
+    by load_surrogate; empty when not computed)."""
 
     campaign: str
     resolution: str
@@ -89,7 +89,7 @@ class Surrogate:
     n_rows: int
     effects: tuple = field(default_factory=tuple)
     extra_doses: dict = field(default_factory=dict)   # name -> dose(strength, x) beyond the library
-    cv_sigma: dict = field(default_factory=dict)
+    cv: dict = field(default_factory=dict)
 
     # ---- design matrix ----------------------------------------------------------------------
     def z(self, x: dict) -> np.ndarray:
@@ -146,7 +146,7 @@ class Surrogate:
         seed 0), diagnosed against the residual scatter alone, named a wrong effect in 6 of 20
         and a false one in 1 of 4 null trials: the surrogate's own error read as an effect."""
         return float(max(self.sigma[output], self.seed_sigma.get(output) or 0.0,
-                         self.cv_sigma.get(output) or 0.0))
+                         (self.cv.get(output) or {}).get("cv_rms_log") or 0.0))
 
     def extrapolation(self, x: dict) -> np.ndarray:
         """True where a condition lies outside the training ranges (0.1 margin in ln E and ln m, 10 %
@@ -322,16 +322,17 @@ def load_surrogate(name: str | None = None, data_dir: str | Path | None = None) 
                                 f"`embank-design campaign run {name} --workers 1` first")
     table = pd.read_csv(path)
     sur = fit_surrogate(table, name)
-    cv = cross_validated_error(table, name)
-    sur.cv_sigma = {o: v["cv_rms_log"] for o, v in cv.items() if v["cv_rms_log"] is not None}
+    sur.cv = cross_validated_error(table, name, full=sur)
     return sur
 
 
-def cross_validated_error(table: pd.DataFrame, campaign: str = "campaign", k: int = 5, seed: int = 0) -> dict:
+def cross_validated_error(table: pd.DataFrame, campaign: str = "campaign", k: int = 5, seed: int = 0,
+                          full: Surrogate | None = None) -> dict:
     """The surrogate's own error: k-fold cross-validation over the campaign's rows (each fold
     refitted without its rows, then predicting them with their effects). Per output: RMS error of
-    log y on the held-out rows beside the fit's noise (`Surrogate.noise`) [-]."""
-    full = fit_surrogate(table, campaign)
+    log y on the held-out rows beside the fit's noise without it (`Surrogate.noise`) [-]. `full`:
+    the surrogate already fitted on all of `table` (else fitted here)."""
+    full = full if full is not None else fit_surrogate(table, campaign)
     t = table.reset_index(drop=True)
     folds = np.random.default_rng(seed).permutation(len(t)) % k
     err = {o: [] for o in full.outputs}

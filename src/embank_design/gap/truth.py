@@ -105,6 +105,7 @@ def draw_truth(rng: np.random.Generator, kind: str, available: tuple[str, ...]) 
 
 IMPACTS = (10, 30)       # impacts per trial, inclusive range
 
+
 def draw_conditions(rng: np.random.Generator, ranges: dict, resolution: str,
                     impacts: tuple[int, int] = IMPACTS) -> tuple[list[CaseSpec], np.ndarray]:
     """`impacts` (inclusive range; 10–30) impacts in 2–4 series at off-grid conditions inside the

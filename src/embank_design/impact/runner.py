@@ -83,9 +83,14 @@ def _earlier_impact(built: Built, case: CaseSpec, sblock, member_r: float) -> No
     e_in = sblock.energy_J
     t_end = model.time_s + case.max_time_s
     t_min = model.time_s + MIN_TIME_S
-    model.run(time_s=case.max_time_s, chunk=400,
-              until=lambda m: m.time_s > t_min and (m.kinetic_energy() < REST_FRACTION * e_in or m.time_s > t_end
-                                                     or block_clear(m, case, clump, sblock.size_m, e_in)))
+
+    def done(m) -> bool:
+        if m.time_s <= t_min:
+            return False
+        ke = m.kinetic_energy()
+        return ke < REST_FRACTION * e_in or m.time_s > t_end or block_clear(m, case, clump, sblock.size_m, e_in, ke)
+
+    model.run(time_s=case.max_time_s, chunk=400, until=done)
     model.remove_clump(clump)
     model.set_phase(local_damping=0.7, dt_safety=0.25)
     settle(model, 0.1, ratio=1e-3)

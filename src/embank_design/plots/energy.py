@@ -11,7 +11,7 @@ from matplotlib.axes import Axes
 
 from embank_design.design.table import SP_H_DECIMALS
 from embank_design.plots import style
-from embank_design.plots.inputs import OUTPUT_LABELS, LawLine
+from embank_design.plots.inputs import OUTPUT_LABELS, LawLine, truthy
 
 
 def group_label(mass_kg: float | None = None, shape: str | None = None,
@@ -51,8 +51,7 @@ def plot_response_vs_energy(ax: Axes, points: pd.DataFrame, lines: list[LawLine]
     # limit-state runs (collapsed: block not stopped or the section destroyed) are drawn as
     # crosses, and the axis is scaled on the runs that held: a destroyed face reads a "footprint"
     # of ~10 m, which squashed every law into the bottom tenth of the plot
-    limit = points["collapsed"].astype(str).str.lower().isin(("true", "1")).to_numpy() \
-        if "collapsed" in points and len(points) else np.zeros(len(points), dtype=bool)
+    limit = truthy(points["collapsed"]).to_numpy() if "collapsed" in points else np.zeros(len(points), dtype=bool)
     held = points[output].to_numpy(float)[~limit] if len(points) else np.zeros(0)
     y_top = 1.2 * float(np.nanmax(held)) if len(held) and np.isfinite(held).any() else None
     if y_top is not None and mark is not None and mark.get("value_m") is not None:

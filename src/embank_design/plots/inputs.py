@@ -63,7 +63,8 @@ def campaign_table(data_dir: Path, name: str | None = None) -> pd.DataFrame:
     return table.reset_index(drop=True)
 
 
-def _truthy(col: pd.Series) -> pd.Series:
+def truthy(col: pd.Series) -> pd.Series:
+    """A CSV column of flags (true/1/yes, any case) as booleans."""
     return col.astype(str).str.strip().str.lower().isin(("true", "1", "1.0", "yes"))
 
 
@@ -71,7 +72,7 @@ def design_rows(table: pd.DataFrame) -> pd.DataFrame:
     """Rows of the design basis proper: reinforced, first impact, no unmodelled effect switched on."""
     keep = np.ones(len(table), dtype=bool)
     if "reinforced" in table:
-        keep &= _truthy(table["reinforced"]).to_numpy()
+        keep &= truthy(table["reinforced"]).to_numpy()
     if "impact_number" in table:
         keep &= (pd.to_numeric(table["impact_number"], errors="coerce").fillna(1) == 1).to_numpy()
     if "effects" in table:
@@ -79,7 +80,7 @@ def design_rows(table: pd.DataFrame) -> pd.DataFrame:
     rows = table[keep].copy()
     for col in ("collapsed", "block_stopped"):
         if col in rows:
-            rows[col] = _truthy(rows[col])
+            rows[col] = truthy(rows[col])
     return rows
 
 

@@ -56,7 +56,7 @@ def test_unknown_fields_rule():
 
 def test_kernel_and_solver_changes_rebuild(monkeypatch):
     base = build_key(SPEC, 0, SEED_TABLE1)
-    monkeypatch.setattr(cache, "current_kernel_hash", lambda: "edited")
+    monkeypatch.setattr(cache, "numbers_hash", lambda: "edited")
     assert build_key(SPEC, 0, SEED_TABLE1) != base
     monkeypatch.undo()
     monkeypatch.setattr(cache, "SOLVER_VERSION", "x")

@@ -106,3 +106,11 @@ def test_read_only_package_falls_back_to_the_user_cache(tmp_path, monkeypatch):
                         lambda p: not str(p).startswith(str(in_tree)) and real(p))
     h = kernel_cache.current_kernel_hash()
     assert kernel_cache.cache_dir() == tmp_path / "xdg" / "embank-design" / "numba" / h
+
+
+def test_numbers_hash_names_a_checked_edit_by_the_source_it_reproduces(monkeypatch):
+    monkeypatch.setattr(kernel_cache, "SAME_NUMBERS_AS", {"new0000000000000": "old0000000000000"})
+    assert kernel_cache.numbers_hash("new0000000000000") == "old0000000000000"
+    assert kernel_cache.numbers_hash("other00000000000") == "other00000000000"  # unlisted: itself
+    # numba's cache stays keyed by the real source: compiled code of the two differs
+    assert kernel_cache.cache_dir("new0000000000000").name == "new0000000000000"

@@ -101,5 +101,5 @@ def test_kernel_sources_count(monkeypatch, tmp_path):
         f.write("\n# a comment is a change too\n")
     edited = kernel_cache.kernel_source_hash(copy)
     assert edited != kernel_cache.current_kernel_hash()
-    monkeypatch.setattr(provenance, "current_kernel_hash", lambda: edited)
+    monkeypatch.setattr(provenance, "numbers_hash", lambda: edited)
     assert model_hash(CASE, SEED_TABLE1) != base

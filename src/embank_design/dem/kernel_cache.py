@@ -43,6 +43,27 @@ def current_kernel_hash() -> str:
     return kernel_source_hash()
 
 
+# Kernel sources whose numbers are bitwise those of an earlier source: speed-only edits that keep
+# every operation and its order (hoisted array reads, locals for sums), checked by
+# tests/physics/test_kernel_plain_forms.py (each fast kernel against its plain form, on any
+# machine) and by bench/fingerprint.py (build + impact digests before and after, one machine).
+# The model and the build cache are named by the earliest source, so the campaign rows and the
+# cached builds made by it stay current; numba's cache is named by the real source. Any later
+# edit of a kernel file gives a hash not listed here, hence a new model, until it is checked and
+# listed in turn.
+SAME_NUMBERS_AS = {
+    # session 6: rolling_resistance and bond_forces hoisted (locals, unsigned indices)
+    "adab6927c32090b9": "65aeb69f0e73b831",
+}
+
+
+def numbers_hash(source_hash: str | None = None) -> str:
+    """The kernel source that names the numbers `source_hash` (default: the installed kernels)
+    computes: the earliest source listed as giving the same numbers, else itself."""
+    h = source_hash or current_kernel_hash()
+    return SAME_NUMBERS_AS.get(h, h)
+
+
 def _writable(path: Path) -> bool:
     try:
         path.mkdir(parents=True, exist_ok=True)

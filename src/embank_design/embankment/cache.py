@@ -13,7 +13,7 @@ from pathlib import Path
 
 from embank_design.config import EmbankmentSpec, spec_hash, to_dict
 from embank_design.dem.io import load_model, save_model
-from embank_design.dem.kernel_cache import current_kernel_hash
+from embank_design.dem.kernel_cache import numbers_hash
 from embank_design.dem.model import SOLVER_VERSION
 from embank_design.embankment.builder import BUILDER_VERSION, Built, build_embankment
 from embank_design.embankment.materials import MaterialSet
@@ -66,7 +66,7 @@ def build_key(spec: EmbankmentSpec, seed: int, mats: MaterialSet) -> str:
     res = asdict(preset(spec.resolution))
     return spec_hash({"spec": to_dict(spec), "seed": seed, "materials": m, "resolution": res,
                       "builder": BUILDER_VERSION, "solver": SOLVER_VERSION,
-                      "kernels": current_kernel_hash()})
+                      "kernels": numbers_hash()})
 
 
 def get_built(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progress=None) -> Built:

@@ -4,7 +4,8 @@ Two runs of the same CaseSpec with the same model hash are the same computation.
 the material set's physical fields (not its name or source), the slice model and its effective
 parameter (DESIGN §2), the values of the case's resolution preset, the solver and builder versions, and the sources
 of the numba kernels. A recalibration, a new slice parameter or a kernel edit changes it, and so
-makes campaign rows of the old model stale (DESIGN §7).
+makes campaign rows of the old model stale (DESIGN §7); a kernel edit checked to give bitwise the
+same numbers is named by the source it reproduces (`kernel_cache.SAME_NUMBERS_AS`).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import json
 from dataclasses import asdict
 
 from embank_design import config
-from embank_design.dem.kernel_cache import current_kernel_hash
+from embank_design.dem.kernel_cache import numbers_hash
 from embank_design.dem.model import SOLVER_VERSION
 from embank_design.embankment.builder import BUILDER_VERSION
 from embank_design.embankment.materials import MaterialSet
@@ -47,7 +48,7 @@ def model_payload(case: config.CaseSpec, mats: MaterialSet, kernel_hash: str | N
         "resolution": asdict(preset(case.embankment.resolution)),
         "solver_version": SOLVER_VERSION,
         "builder_version": BUILDER_VERSION,
-        "kernels": kernel_hash or current_kernel_hash(),
+        "kernels": kernel_hash or numbers_hash(),
     }
 
 

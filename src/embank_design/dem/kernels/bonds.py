@@ -37,85 +37,98 @@ import numba
 from embank_design.dem.state import BOND_CONTACT, E_BOND_BREAK, E_VISCOUS
 
 
-@numba.njit(cache=True)
+# Speed notes (the numbers are bitwise those of the plain form, bench/fingerprint.py): arrays are
+# taken out of the NamedTuples once, indices read from arrays are cast to unsigned (no
+# negative-index wraparound), error_model="numpy" drops the ZeroDivisionError checks (every
+# divisor is tested or positive), and the ledger sums live in locals, added in the same order.
+@numba.njit(cache=True, error_model="numpy")
 def bond_forces(d, bonds, mats, dt, ledger):
     """Add the forces of intact bonds; break those past their strength. Returns bonds broken."""
+    x, y, r, vx, vy, w, inv_m, mat = d.x, d.y, d.r, d.vx, d.vy, d.w, d.inv_m, d.mat
+    fx_, fy_, tq_ = d.fx, d.fy, d.tq
+    b_i, b_j, b_kind, b_kn, b_ks, b_rad, b_sn, b_ss = (bonds.i, bonds.j, bonds.kind, bonds.kn, bonds.ks,
+                                                       bonds.rad, bonds.sn, bonds.ss)
+    b_fn, b_fs, b_mom, b_d0, b_mscale, b_broken = (bonds.fn, bonds.fs, bonds.mom, bonds.d0, bonds.mscale,
+                                                   bonds.broken)
+    t_mu, t_kn, t_bn, t_bt = mats.mu, mats.kn, mats.beta_n, mats.beta_t
+    e_break = ledger[E_BOND_BREAK]
+    e_viscous = ledger[E_VISCOUS]
     nbroken = 0
-    for b in range(bonds.i.shape[0]):
-        if bonds.broken[b] != 0:
+    for b in range(b_i.shape[0]):
+        if b_broken[b] != 0:
             continue
-        i = bonds.i[b]
-        j = bonds.j[b]
-        dx = d.x[j] - d.x[i]
-        dy = d.y[j] - d.y[i]
+        i = numba.uint32(b_i[b])
+        j = numba.uint32(b_j[b])
+        dx = x[j] - x[i]
+        dy = y[j] - y[i]
         dist = math.sqrt(dx * dx + dy * dy)
         if dist == 0.0:
             continue
         nx = dx / dist
         ny = dy / dist
-        rvx = d.vx[j] - d.vx[i]
-        rvy = d.vy[j] - d.vy[i]
+        rvx = vx[j] - vx[i]
+        rvy = vy[j] - vy[i]
         vn = rvx * nx + rvy * ny
-        vt = -rvx * ny + rvy * nx - d.r[i] * d.w[i] - d.r[j] * d.w[j]
-        inv = d.inv_m[i] + d.inv_m[j]
+        vt = -rvx * ny + rvy * nx - r[i] * w[i] - r[j] * w[j]
+        inv = inv_m[i] + inv_m[j]
         m_eff = 1.0 / inv if inv > 0.0 else 0.0
-        ai = d.mat[i]
-        aj = d.mat[j]
-        if bonds.kind[b] == BOND_CONTACT:
-            kn = bonds.kn[b]
-            ks = bonds.ks[b]
-            fn = kn * (dist - bonds.d0[b])
-            fs = bonds.fs[b] - ks * vt * dt
+        ai = numba.uint32(mat[i])
+        aj = numba.uint32(mat[j])
+        if b_kind[b] == BOND_CONTACT:
+            kn = b_kn[b]
+            ks = b_ks[b]
+            fn = kn * (dist - b_d0[b])
+            fs = b_fs[b] - ks * vt * dt
             mom = 0.0
-            area = 1.0
-            inertia = 1.0
             compression = -fn if fn < 0.0 else 0.0
-            broken = fn >= bonds.sn[b] or abs(fs) >= bonds.ss[b] + mats.mu[ai, aj] * compression
+            broken = fn >= b_sn[b] or abs(fs) >= b_ss[b] + t_mu[ai, aj] * compression
             e_el = 0.5 * fn * fn / kn + 0.5 * fs * fs / ks
             if broken:
                 # what an overlapping contact goes on storing is not released by the rupture
-                ov = d.r[i] + d.r[j] - dist
+                ov = r[i] + r[j] - dist
                 if ov > 0.0:
-                    e_el -= min(0.5 * mats.kn[ai, aj] * ov * ov, 0.5 * fn * fn / kn)
+                    e_el -= min(0.5 * t_kn[ai, aj] * ov * ov, 0.5 * fn * fn / kn)
         else:
-            rad = bonds.rad[b]
+            rad = b_rad[b]
             area = 2.0 * rad
             inertia = 2.0 * rad * rad * rad / 3.0
-            kn = bonds.kn[b] * area
-            ks = bonds.ks[b] * area
-            fn = kn * (dist - bonds.d0[b])
-            fs = bonds.fs[b] - ks * vt * dt
-            km = bonds.kn[b] * inertia * bonds.mscale[b]
-            mom = bonds.mom[b] - km * (d.w[j] - d.w[i]) * dt
+            kn = b_kn[b] * area
+            ks = b_ks[b] * area
+            fn = kn * (dist - b_d0[b])
+            fs = b_fs[b] - ks * vt * dt
+            km = b_kn[b] * inertia * b_mscale[b]
+            mom = b_mom[b] - km * (w[j] - w[i]) * dt
             sigma = fn / area + abs(mom) * rad / inertia
             tau = abs(fs) / area
-            broken = sigma >= bonds.sn[b] or tau >= bonds.ss[b]
+            broken = sigma >= b_sn[b] or tau >= b_ss[b]
             e_el = 0.5 * fn * fn / kn + 0.5 * fs * fs / ks + (0.5 * mom * mom / km if km > 0.0 else 0.0)
         if broken:
-            bonds.broken[b] = 1
-            bonds.fn[b] = 0.0
-            bonds.fs[b] = 0.0
-            bonds.mom[b] = 0.0
-            ledger[E_BOND_BREAK] += e_el
+            b_broken[b] = 1
+            b_fn[b] = 0.0
+            b_fs[b] = 0.0
+            b_mom[b] = 0.0
+            e_break += e_el
             nbroken += 1
             continue
-        bonds.fn[b] = fn
-        bonds.fs[b] = fs
-        bonds.mom[b] = mom
-        beta = mats.beta_n[ai, aj]
+        b_fn[b] = fn
+        b_fs[b] = fs
+        b_mom[b] = mom
+        beta = t_bn[ai, aj]
         cn = 2.0 * beta * math.sqrt(m_eff * kn)
-        ct = 2.0 * mats.beta_t[ai, aj] * math.sqrt(m_eff * ks)
-        ledger[E_VISCOUS] += (cn * vn * vn + ct * vt * vt) * dt
+        ct = 2.0 * t_bt[ai, aj] * math.sqrt(m_eff * ks)
+        e_viscous += (cn * vn * vn + ct * vt * vt) * dt
         fnt = -fn - cn * vn      # force on j along n (tension pulls j back)
         ftt = fs - ct * vt
         fx = fnt * nx - ftt * ny
         fy = fnt * ny + ftt * nx
-        d.fx[j] += fx
-        d.fy[j] += fy
-        d.fx[i] -= fx
-        d.fy[i] -= fy
-        d.tq[i] += -d.r[i] * ftt - mom
-        d.tq[j] += -d.r[j] * ftt + mom
+        fx_[j] += fx
+        fy_[j] += fy
+        fx_[i] -= fx
+        fy_[i] -= fy
+        tq_[i] += -r[i] * ftt - mom
+        tq_[j] += -r[j] * ftt + mom
+    ledger[E_BOND_BREAK] = e_break
+    ledger[E_VISCOUS] = e_viscous
     return nbroken
 
 

@@ -46,44 +46,70 @@ def _carry_history(nb, roll):
     roll.seen[0] = nb.info[0]
 
 
-@numba.njit(cache=True)
+# Speed notes (the numbers are bitwise those of the plain form, bench/fingerprint.py): arrays are
+# taken out of the NamedTuples once, indices read from arrays are cast to unsigned (no
+# negative-index wraparound), error_model="numpy" drops the ZeroDivisionError checks (rs > 0 and
+# kr > 0 for any pair of real disks), and the ledger sums and disk i's torque live in locals
+# (numba cannot prove the arrays do not alias, so it would reload them after every store). The
+# order of every addition is that of the plain loop: while disk i is visited only its own pairs
+# (i, j > i) touch tq[i].
+@numba.njit(cache=True, error_model="numpy")
 def rolling_resistance(d, nb, mats, bonds, roll, dt, ledger):
     """Add rolling-resistance torques for touching, unbonded pairs with mu_r > 0."""
     if roll.seen[0] != nb.info[0]:
         _carry_history(nb, roll)
-    for i in range(d.x.shape[0]):
-        ai = d.mat[i]
-        for k in range(nb.n[i]):
-            j = nb.j[i, k]
-            aj = d.mat[j]
-            mur = mats.mu_r[ai, aj]
+    x, y, r, w, mat, tq_ = d.x, d.y, d.r, d.w, d.mat, d.tq
+    nb_j, nb_n, nb_bond = nb.j, nb.n, nb.bond
+    mr_ = roll.mr
+    broken = bonds.broken
+    t_mur, t_ks, t_kn = mats.mu_r, mats.ks, mats.kn
+    e_loss = ledger[E_CONTACT_LOSS]
+    e_friction = ledger[E_FRICTION]
+    for i in range(x.shape[0]):
+        ni = nb_n[i]
+        if ni == 0:
+            continue
+        ai = numba.uint32(mat[i])
+        xi = x[i]
+        yi = y[i]
+        ri = r[i]
+        wi = w[i]
+        tqi = tq_[i]
+        for k in range(ni):
+            j = numba.uint32(nb_j[i, k])
+            aj = numba.uint32(mat[j])
+            mur = t_mur[ai, aj]
             if mur == 0.0:
                 continue
-            b = nb.bond[i, k]
-            if b >= 0 and bonds.broken[b] == 0:
+            b = nb_bond[i, k]
+            if b >= 0 and broken[numba.uint32(b)] == 0:
                 continue  # an intact contact bond already locks the pair
-            dx = d.x[j] - d.x[i]
-            dy = d.y[j] - d.y[i]
-            rs = d.r[i] + d.r[j]
+            dx = x[j] - xi
+            dy = y[j] - yi
+            rj = r[j]
+            rs = ri + rj
             dist2 = dx * dx + dy * dy
-            rstar = d.r[i] * d.r[j] / rs
-            kr = mats.ks[ai, aj] * rstar * rstar
+            rstar = ri * rj / rs
+            kr = t_ks[ai, aj] * rstar * rstar
             if dist2 >= rs * rs:
-                mo = roll.mr[i, k]
+                mo = mr_[i, k]
                 if mo != 0.0:
-                    ledger[E_CONTACT_LOSS] += 0.5 * mo * mo / kr
-                    roll.mr[i, k] = 0.0
+                    e_loss += 0.5 * mo * mo / kr
+                    mr_[i, k] = 0.0
                 continue
-            fn = mats.kn[ai, aj] * (rs - math.sqrt(dist2))
-            m = roll.mr[i, k] - kr * (d.w[i] - d.w[j]) * dt
+            fn = t_kn[ai, aj] * (rs - math.sqrt(dist2))
+            m = mr_[i, k] - kr * (wi - w[j]) * dt
             cap = mur * rstar * fn
             am = abs(m)
             if am > cap:
-                ledger[E_FRICTION] += cap * (am - cap) / kr
+                e_friction += cap * (am - cap) / kr
                 m = cap if m > 0.0 else -cap
-            roll.mr[i, k] = m
-            d.tq[i] += m
-            d.tq[j] -= m
+            mr_[i, k] = m
+            tqi += m
+            tq_[j] -= m
+        tq_[i] = tqi
+    ledger[E_CONTACT_LOSS] = e_loss
+    ledger[E_FRICTION] = e_friction
 
 
 @numba.njit(cache=True)

@@ -1,0 +1,95 @@
+"""The hoisted kernels give bitwise the numbers of their plain forms (tests/plain_kernels.py).
+
+kernel_cache.SAME_NUMBERS_AS names the hoisted sources by the source they reproduce, so that the
+campaign rows made before the edit stay current: that claim must hold on any machine, which a
+stored digest could not show (numpy's and libm's last bits differ between CPU models). Here both
+forms run on copies of the same state, on the machine at hand, and must agree to the last bit.
+"""
+
+import numpy as np
+import pytest
+
+from embank_design.dem.kernels.bonds import bond_forces
+from embank_design.dem.kernels.rolling import rolling_resistance
+from embank_design.dem.materials import Material
+from embank_design.dem.model import Model
+from tests.plain_kernels import bond_forces_plain, rolling_resistance_plain
+
+
+def _copy(t):
+    return type(t)(*(a.copy() for a in t))
+
+
+def _same(a, b) -> bool:
+    """Bitwise equal (the sign of a zero included)."""
+    return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+def _model(seed: int) -> Model:
+    """A jostling bonded packing: 16×8 disks overlapping a little, soil (rolling resistance) and a
+    grid row, contact bonds, cement and flexible parallel bonds, random velocities and spins
+    large enough that within a few hundred steps pairs close and open, caps are reached and
+    bonds of both kinds break."""
+    rng = np.random.default_rng(seed)
+    m = Model(gravity_m_s2=9.81)
+    m.add_material(Material("soil", 1e7, 5e6, mu=0.5, beta_n=0.2, beta_t=0.1, mu_r=0.3))
+    m.add_material(Material("grid", 2e7, 1e7, mu=0.4, beta_n=0.1))
+    nx, ny, s = 16, 8, 0.098
+    gx, gy = np.meshgrid(np.arange(nx) * s, np.arange(ny) * s)
+    x = gx.ravel() + rng.uniform(-0.002, 0.002, nx * ny)
+    y = gy.ravel() + rng.uniform(-0.002, 0.002, nx * ny)
+    r = rng.uniform(0.046, 0.051, nx * ny)
+    soil = m.add_disks(x[nx:], y[nx:], r[nx:], 2000.0, "soil")
+    grid = m.add_disks(x[:nx], y[:nx], r[:nx], 2000.0, "grid")
+    d = m.disks
+    d.vx[:] = rng.normal(0.0, 1.5, len(d.x))
+    d.vy[:] = rng.normal(0.0, 1.5, len(d.x))
+    d.w[:] = rng.normal(0.0, 10.0, len(d.x))
+    right = soil[(np.arange(len(soil)) % nx) < nx - 1]
+    m.add_contact_bond(right[::2], right[::2] + 1, 1e7, 5e6, 300.0, 200.0)
+    m.add_parallel_bond(grid[:-1:2], grid[1::2], 1e9, 5e8, 0.5, 1e5, 1e5, bending=1.0)
+    m.add_parallel_bond(grid[1:-1:2], grid[2::2], 1e9, 5e8, 0.5, 1e5, 1e5, bending=0.0)
+    m.set_phase(local_damping=0.0, dt_safety=0.2)
+    return m
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_fast_kernels_match_their_plain_forms_bitwise(seed):
+    m = _model(seed)
+    m._prepare()
+    seen = {"rolling capped": 0, "rolling released": 0, "bonds broken": 0}
+    for it in range(40):
+        dt = m.params[0]
+        d0, roll0, bonds0, ledger0 = _copy(m.disks), _copy(m.roll), _copy(m.bonds), m.ledger.copy()
+        if it % 2:
+            # every other state pulled apart by 0.5 %: contacts carrying a rolling moment open
+            # (the release branch), bonds stretch
+            d0.x[:] *= 1.005
+            d0.y[:] *= 1.005
+        # rolling resistance (the neighbour list is shared and read-only here)
+        runs = []
+        for kernel in (rolling_resistance, rolling_resistance_plain):
+            d, roll, ledger = _copy(d0), _copy(roll0), ledger0.copy()
+            kernel(d, m.nb, m.mats, bonds0, roll, dt, ledger)
+            runs.append((d, roll, ledger))
+        (da, ra, la), (db, rb, lb) = runs
+        assert _same(da.tq, db.tq) and _same(ra.mr, rb.mr) and _same(la, lb)
+        assert all(_same(a, b) for a, b in zip(ra, rb))
+        seen["rolling capped"] += int(la[0] != ledger0[0])
+        seen["rolling released"] += int(la[4] != ledger0[4])
+        # bonds
+        runs = []
+        for kernel in (bond_forces, bond_forces_plain):
+            d, bonds, ledger = _copy(d0), _copy(bonds0), ledger0.copy()
+            n = kernel(d, bonds, m.mats, dt, ledger)
+            runs.append((d, bonds, ledger, n))
+        (da, ba, la, na), (db, bb, lb, nb_) = runs
+        assert na == nb_
+        assert all(_same(a, b) for a, b in zip(da, db))
+        assert all(_same(a, b) for a, b in zip(ba, bb))
+        assert _same(la, lb)
+        seen["bonds broken"] += na
+        m.run(steps=25, chunk=25)
+    # the comparison covered the branches that matter: caps reached, histories released on
+    # separation, bonds broken (counts over the 40 states)
+    assert all(v > 0 for v in seen.values()), seen

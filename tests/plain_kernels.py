@@ -1,0 +1,132 @@
+"""Plain forms of the hoisted kernels: the code of dem/kernels before its speed-only edits,
+verbatim but for the names. tests/physics/test_kernel_plain_forms.py checks that the fast kernels
+give bitwise the same numbers (kernel_cache.SAME_NUMBERS_AS relies on it)."""
+
+import math
+
+import numba
+
+from embank_design.dem.kernels.rolling import _carry_history as carry_history
+from embank_design.dem.state import BOND_CONTACT, E_BOND_BREAK, E_CONTACT_LOSS, E_FRICTION, E_VISCOUS
+
+
+@numba.njit
+def rolling_resistance_plain(d, nb, mats, bonds, roll, dt, ledger):
+    """Add rolling-resistance torques for touching, unbonded pairs with mu_r > 0."""
+    if roll.seen[0] != nb.info[0]:
+        carry_history(nb, roll)
+    for i in range(d.x.shape[0]):
+        ai = d.mat[i]
+        for k in range(nb.n[i]):
+            j = nb.j[i, k]
+            aj = d.mat[j]
+            mur = mats.mu_r[ai, aj]
+            if mur == 0.0:
+                continue
+            b = nb.bond[i, k]
+            if b >= 0 and bonds.broken[b] == 0:
+                continue  # an intact contact bond already locks the pair
+            dx = d.x[j] - d.x[i]
+            dy = d.y[j] - d.y[i]
+            rs = d.r[i] + d.r[j]
+            dist2 = dx * dx + dy * dy
+            rstar = d.r[i] * d.r[j] / rs
+            kr = mats.ks[ai, aj] * rstar * rstar
+            if dist2 >= rs * rs:
+                mo = roll.mr[i, k]
+                if mo != 0.0:
+                    ledger[E_CONTACT_LOSS] += 0.5 * mo * mo / kr
+                    roll.mr[i, k] = 0.0
+                continue
+            fn = mats.kn[ai, aj] * (rs - math.sqrt(dist2))
+            m = roll.mr[i, k] - kr * (d.w[i] - d.w[j]) * dt
+            cap = mur * rstar * fn
+            am = abs(m)
+            if am > cap:
+                ledger[E_FRICTION] += cap * (am - cap) / kr
+                m = cap if m > 0.0 else -cap
+            roll.mr[i, k] = m
+            d.tq[i] += m
+            d.tq[j] -= m
+
+
+@numba.njit
+def bond_forces_plain(d, bonds, mats, dt, ledger):
+    """Add the forces of intact bonds; break those past their strength. Returns bonds broken."""
+    nbroken = 0
+    for b in range(bonds.i.shape[0]):
+        if bonds.broken[b] != 0:
+            continue
+        i = bonds.i[b]
+        j = bonds.j[b]
+        dx = d.x[j] - d.x[i]
+        dy = d.y[j] - d.y[i]
+        dist = math.sqrt(dx * dx + dy * dy)
+        if dist == 0.0:
+            continue
+        nx = dx / dist
+        ny = dy / dist
+        rvx = d.vx[j] - d.vx[i]
+        rvy = d.vy[j] - d.vy[i]
+        vn = rvx * nx + rvy * ny
+        vt = -rvx * ny + rvy * nx - d.r[i] * d.w[i] - d.r[j] * d.w[j]
+        inv = d.inv_m[i] + d.inv_m[j]
+        m_eff = 1.0 / inv if inv > 0.0 else 0.0
+        ai = d.mat[i]
+        aj = d.mat[j]
+        if bonds.kind[b] == BOND_CONTACT:
+            kn = bonds.kn[b]
+            ks = bonds.ks[b]
+            fn = kn * (dist - bonds.d0[b])
+            fs = bonds.fs[b] - ks * vt * dt
+            mom = 0.0
+            area = 1.0
+            inertia = 1.0
+            compression = -fn if fn < 0.0 else 0.0
+            broken = fn >= bonds.sn[b] or abs(fs) >= bonds.ss[b] + mats.mu[ai, aj] * compression
+            e_el = 0.5 * fn * fn / kn + 0.5 * fs * fs / ks
+            if broken:
+                # what an overlapping contact goes on storing is not released by the rupture
+                ov = d.r[i] + d.r[j] - dist
+                if ov > 0.0:
+                    e_el -= min(0.5 * mats.kn[ai, aj] * ov * ov, 0.5 * fn * fn / kn)
+        else:
+            rad = bonds.rad[b]
+            area = 2.0 * rad
+            inertia = 2.0 * rad * rad * rad / 3.0
+            kn = bonds.kn[b] * area
+            ks = bonds.ks[b] * area
+            fn = kn * (dist - bonds.d0[b])
+            fs = bonds.fs[b] - ks * vt * dt
+            km = bonds.kn[b] * inertia * bonds.mscale[b]
+            mom = bonds.mom[b] - km * (d.w[j] - d.w[i]) * dt
+            sigma = fn / area + abs(mom) * rad / inertia
+            tau = abs(fs) / area
+            broken = sigma >= bonds.sn[b] or tau >= bonds.ss[b]
+            e_el = 0.5 * fn * fn / kn + 0.5 * fs * fs / ks + (0.5 * mom * mom / km if km > 0.0 else 0.0)
+        if broken:
+            bonds.broken[b] = 1
+            bonds.fn[b] = 0.0
+            bonds.fs[b] = 0.0
+            bonds.mom[b] = 0.0
+            ledger[E_BOND_BREAK] += e_el
+            nbroken += 1
+            continue
+        bonds.fn[b] = fn
+        bonds.fs[b] = fs
+        bonds.mom[b] = mom
+        beta = mats.beta_n[ai, aj]
+        cn = 2.0 * beta * math.sqrt(m_eff * kn)
+        ct = 2.0 * mats.beta_t[ai, aj] * math.sqrt(m_eff * ks)
+        ledger[E_VISCOUS] += (cn * vn * vn + ct * vt * vt) * dt
+        fnt = -fn - cn * vn      # force on j along n (tension pulls j back)
+        ftt = fs - ct * vt
+        fx = fnt * nx - ftt * ny
+        fy = fnt * ny + ftt * nx
+        d.fx[j] += fx
+        d.fy[j] += fy
+        d.fx[i] -= fx
+        d.fy[i] -= fy
+        d.tq[i] += -d.r[i] * ftt - mom
+        d.tq[j] += -d.r[j] * ftt + mom
+    return nbroken

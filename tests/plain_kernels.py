@@ -6,6 +6,7 @@ import math
 
 import numba
 
+from embank_design.dem.kernels.contacts import _damping
 from embank_design.dem.kernels.rolling import _carry_history as carry_history
 from embank_design.dem.state import BOND_CONTACT, E_BOND_BREAK, E_CONTACT_LOSS, E_FRICTION, E_VISCOUS
 
@@ -130,3 +131,89 @@ def bond_forces_plain(d, bonds, mats, dt, ledger):
         d.tq[i] += -d.r[i] * ftt - mom
         d.tq[j] += -d.r[j] * ftt + mom
     return nbroken
+
+
+@numba.njit(error_model="numpy")
+def disk_contacts_plain(d, nb, mats, bonds, dt, ledger):
+    """Add disk–disk contact forces for every listed pair not held by an intact contact bond."""
+    x, y, r, mat, vx, vy, w, inv_m = d.x, d.y, d.r, d.mat, d.vx, d.vy, d.w, d.inv_m
+    fx_, fy_, tq_ = d.fx, d.fy, d.tq
+    nb_j, nb_n, nb_bond, nb_fs = nb.j, nb.n, nb.bond, nb.fs
+    broken = bonds.broken
+    has_bonds = broken.shape[0] > 0
+    t_kn, t_ks, t_mu = mats.kn, mats.ks, mats.mu
+    t_bn, t_bt, t_gn, t_gt = mats.beta_n, mats.beta_t, mats.gamma_n, mats.gamma_t
+    e_friction = ledger[E_FRICTION]
+    e_viscous = ledger[E_VISCOUS]
+    e_loss = ledger[E_CONTACT_LOSS]
+    for i in range(x.shape[0]):
+        ni = nb_n[i]
+        if ni == 0:
+            continue
+        xi = x[i]
+        yi = y[i]
+        ri = r[i]
+        ai = numba.uint32(mat[i])
+        vxi = vx[i]
+        vyi = vy[i]
+        rwi = ri * w[i]
+        inv_mi = inv_m[i]
+        fxi = fx_[i]
+        fyi = fy_[i]
+        tqi = tq_[i]
+        for k in range(ni):
+            j = numba.uint32(nb_j[i, k])
+            if has_bonds:
+                b = nb_bond[i, k]
+                if b >= 0 and broken[numba.uint32(b)] == 0:
+                    continue
+            dx = x[j] - xi
+            dy = y[j] - yi
+            dist2 = dx * dx + dy * dy
+            rj = r[j]
+            rs = ri + rj
+            aj = numba.uint32(mat[j])
+            if dist2 >= rs * rs:
+                fs_old = nb_fs[i, k]
+                if fs_old != 0.0:
+                    e_loss += 0.5 * fs_old * fs_old / t_ks[ai, aj]
+                    nb_fs[i, k] = 0.0
+                continue
+            dist = math.sqrt(dist2)
+            nx = dx / dist
+            ny = dy / dist
+            overlap = rs - dist
+            kn = t_kn[ai, aj]
+            ks = t_ks[ai, aj]
+            rvx = vx[j] - vxi
+            rvy = vy[j] - vyi
+            vn = rvx * nx + rvy * ny
+            vt = -rvx * ny + rvy * nx - rwi - rj * w[j]
+            m_eff = 1.0 / (inv_mi + inv_m[j])
+            cn = _damping(t_bn[ai, aj], t_gn[ai, aj], m_eff, kn)
+            ct = _damping(t_bt[ai, aj], t_gt[ai, aj], m_eff, ks)
+            fn_el = kn * overlap
+            fs = nb_fs[i, k] - ks * vt * dt
+            cap = t_mu[ai, aj] * fn_el
+            afs = abs(fs)
+            if afs > cap:
+                e_friction += cap * (afs - cap) / ks
+                fs = cap if fs > 0.0 else -cap
+            nb_fs[i, k] = fs
+            fn = fn_el - cn * vn
+            ft = fs - ct * vt
+            e_viscous += (cn * vn * vn + ct * vt * vt) * dt
+            fx = fn * nx - ft * ny
+            fy = fn * ny + ft * nx
+            fx_[j] += fx
+            fy_[j] += fy
+            fxi -= fx
+            fyi -= fy
+            tqi -= ri * ft
+            tq_[j] -= rj * ft
+        fx_[i] = fxi
+        fy_[i] = fyi
+        tq_[i] = tqi
+    ledger[E_FRICTION] = e_friction
+    ledger[E_VISCOUS] = e_viscous
+    ledger[E_CONTACT_LOSS] = e_loss

@@ -1,4 +1,4 @@
-"""The hoisted kernels give bitwise the numbers of their plain forms (tests/plain_kernels.py).
+"""The fast kernels give bitwise the numbers of their plain forms (tests/plain_kernels.py).
 
 kernel_cache.SAME_NUMBERS_AS names the hoisted sources by the source they reproduce, so that the
 campaign rows made before the edit stay current: that claim must hold on any machine, which a
@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 from embank_design.dem.kernels.bonds import bond_forces
+from embank_design.dem.kernels.contacts import disk_contacts, pair_damping
 from embank_design.dem.kernels.rolling import rolling_resistance
 from embank_design.dem.materials import Material
 from embank_design.dem.model import Model
-from tests.plain_kernels import bond_forces_plain, rolling_resistance_plain
+from tests.plain_kernels import bond_forces_plain, disk_contacts_plain, rolling_resistance_plain
 
 
 def _copy(t):
@@ -57,7 +58,8 @@ def _model(seed: int) -> Model:
 def test_fast_kernels_match_their_plain_forms_bitwise(seed):
     m = _model(seed)
     m._prepare()
-    seen = {"rolling capped": 0, "rolling released": 0, "bonds broken": 0}
+    seen = {"contacts sliding": 0, "contacts released": 0, "rolling capped": 0, "rolling released": 0,
+            "bonds broken": 0}
     for it in range(40):
         dt = m.params[0]
         d0, roll0, bonds0, ledger0 = _copy(m.disks), _copy(m.roll), _copy(m.bonds), m.ledger.copy()
@@ -66,6 +68,19 @@ def test_fast_kernels_match_their_plain_forms_bitwise(seed):
             # (the release branch), bonds stretch
             d0.x[:] *= 1.005
             d0.y[:] *= 1.005
+        # disk contacts (the fast one reads the dashpots pair_damping fills)
+        runs = []
+        for kernel in (disk_contacts, disk_contacts_plain):
+            d, nb, ledger = _copy(d0), _copy(m.nb), ledger0.copy()
+            if kernel is disk_contacts:
+                pair_damping(d, nb, m.mats)
+            kernel(d, nb, m.mats, bonds0, dt, ledger)
+            runs.append((d, nb, ledger))
+        (da, na, la), (db, nb_, lb) = runs
+        assert all(_same(a, b) for a, b in zip(da, db))
+        assert _same(na.fs, nb_.fs) and _same(la, lb)
+        seen["contacts sliding"] += int(la[0] != ledger0[0])
+        seen["contacts released"] += int(la[4] != ledger0[4])
         # rolling resistance (the neighbour list is shared and read-only here)
         runs = []
         for kernel in (rolling_resistance, rolling_resistance_plain):

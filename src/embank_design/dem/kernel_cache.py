@@ -54,6 +54,8 @@ def current_kernel_hash() -> str:
 SAME_NUMBERS_AS = {
     # session 6: rolling_resistance and bond_forces hoisted (locals, unsigned indices)
     "adab6927c32090b9": "65aeb69f0e73b831",
+    # session 6: and the contact dashpots filled per listed pair (contacts.pair_damping)
+    "7807d726cb360acb": "65aeb69f0e73b831",
 }
 
 

@@ -31,6 +31,30 @@ def _damping(beta, gamma, m_eff, k):
     return 2.0 * beta * math.sqrt(m_eff * k) + gamma * m_eff
 
 
+@numba.njit(cache=True, error_model="numpy")
+def pair_damping(d, nb, mats):
+    """Fill the dashpot coefficients cn, ct [kg/s per m] of every listed pair (nb.cn, nb.ct).
+
+    They depend on the pair's masses and materials only, which no kernel changes, so
+    `disk_contacts` reads them instead of taking two square roots and a division per pair and
+    step; the same expressions on the same values, so the same numbers. Call after every
+    neighbour rebuild and whenever masses or materials may have changed: `run_chunk` calls it at
+    the start of every chunk and after each rebuild, `compute_forces` before the forces."""
+    inv_m, mat = d.inv_m, d.mat
+    nb_j, nb_n, nb_cn, nb_ct = nb.j, nb.n, nb.cn, nb.ct
+    t_kn, t_ks = mats.kn, mats.ks
+    t_bn, t_bt, t_gn, t_gt = mats.beta_n, mats.beta_t, mats.gamma_n, mats.gamma_t
+    for i in range(inv_m.shape[0]):
+        ai = numba.uint32(mat[i])
+        inv_mi = inv_m[i]
+        for k in range(nb_n[i]):
+            j = numba.uint32(nb_j[i, k])
+            aj = numba.uint32(mat[j])
+            m_eff = 1.0 / (inv_mi + inv_m[j])
+            nb_cn[i, k] = _damping(t_bn[ai, aj], t_gn[ai, aj], m_eff, t_kn[ai, aj])
+            nb_ct[i, k] = _damping(t_bt[ai, aj], t_gt[ai, aj], m_eff, t_ks[ai, aj])
+
+
 # Speed notes (all results bitwise as the plain form): arrays are taken out of the NamedTuples
 # once (an attribute read inside the loop costs a reference-count call in some branches);
 # indices read from arrays are cast to unsigned so numba drops the negative-index wraparound;
@@ -41,13 +65,12 @@ def _damping(beta, gamma, m_eff, k):
 @numba.njit(cache=True, error_model="numpy")
 def disk_contacts(d, nb, mats, bonds, dt, ledger):
     """Add disk–disk contact forces for every listed pair not held by an intact contact bond."""
-    x, y, r, mat, vx, vy, w, inv_m = d.x, d.y, d.r, d.mat, d.vx, d.vy, d.w, d.inv_m
+    x, y, r, mat, vx, vy, w = d.x, d.y, d.r, d.mat, d.vx, d.vy, d.w
     fx_, fy_, tq_ = d.fx, d.fy, d.tq
-    nb_j, nb_n, nb_bond, nb_fs = nb.j, nb.n, nb.bond, nb.fs
+    nb_j, nb_n, nb_bond, nb_fs, nb_cn, nb_ct = nb.j, nb.n, nb.bond, nb.fs, nb.cn, nb.ct
     broken = bonds.broken
     has_bonds = broken.shape[0] > 0
     t_kn, t_ks, t_mu = mats.kn, mats.ks, mats.mu
-    t_bn, t_bt, t_gn, t_gt = mats.beta_n, mats.beta_t, mats.gamma_n, mats.gamma_t
     e_friction = ledger[E_FRICTION]
     e_viscous = ledger[E_VISCOUS]
     e_loss = ledger[E_CONTACT_LOSS]
@@ -62,7 +85,6 @@ def disk_contacts(d, nb, mats, bonds, dt, ledger):
         vxi = vx[i]
         vyi = vy[i]
         rwi = ri * w[i]
-        inv_mi = inv_m[i]
         fxi = fx_[i]
         fyi = fy_[i]
         tqi = tq_[i]
@@ -94,9 +116,8 @@ def disk_contacts(d, nb, mats, bonds, dt, ledger):
             rvy = vy[j] - vyi
             vn = rvx * nx + rvy * ny
             vt = -rvx * ny + rvy * nx - rwi - rj * w[j]
-            m_eff = 1.0 / (inv_mi + inv_m[j])
-            cn = _damping(t_bn[ai, aj], t_gn[ai, aj], m_eff, kn)
-            ct = _damping(t_bt[ai, aj], t_gt[ai, aj], m_eff, ks)
+            cn = nb_cn[i, k]
+            ct = nb_ct[i, k]
             fn_el = kn * overlap
             fs = nb_fs[i, k] - ks * vt * dt
             cap = t_mu[ai, aj] * fn_el

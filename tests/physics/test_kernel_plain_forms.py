@@ -9,11 +9,12 @@ forms run on copies of the same state, on the machine at hand, and must agree to
 import numpy as np
 import pytest
 
-from embank_design.dem.kernels.bonds import bond_forces
+from embank_design.dem.kernels.bonds import bond_damping, bond_forces
 from embank_design.dem.kernels.contacts import disk_contacts, pair_damping
 from embank_design.dem.kernels.rolling import rolling_resistance
 from embank_design.dem.materials import Material
 from embank_design.dem.model import Model
+from embank_design.dem.state import DERIVED_BOND_FIELDS
 from tests.plain_kernels import bond_forces_plain, disk_contacts_plain, rolling_resistance_plain
 
 
@@ -96,12 +97,14 @@ def test_fast_kernels_match_their_plain_forms_bitwise(seed):
         runs = []
         for kernel in (bond_forces, bond_forces_plain):
             d, bonds, ledger = _copy(d0), _copy(bonds0), ledger0.copy()
+            if kernel is bond_forces:
+                bond_damping(d, bonds, m.mats)
             n = kernel(d, bonds, m.mats, dt, ledger)
             runs.append((d, bonds, ledger, n))
         (da, ba, la, na), (db, bb, lb, nb_) = runs
         assert na == nb_
         assert all(_same(a, b) for a, b in zip(da, db))
-        assert all(_same(a, b) for a, b in zip(ba, bb))
+        assert all(_same(a, b) for a, b, f in zip(ba, bb, ba._fields) if f not in DERIVED_BOND_FIELDS)
         assert _same(la, lb)
         seen["bonds broken"] += na
         m.run(steps=25, chunk=25)

@@ -26,7 +26,8 @@ def save_model(path: str | Path, model: Model, extra: dict | None = None,
     arrays = {}
     for part in _PARTS:
         for name, arr in zip(getattr(model, part)._fields, getattr(model, part)):
-            arrays[f"{part}.{name}"] = arr
+            if part != "bonds" or name not in st.DERIVED_BOND_FIELDS:
+                arrays[f"{part}.{name}"] = arr
     for k, v in (extra_arrays or {}).items():
         arrays[f"extra.{k}"] = np.asarray(v)
     meta = {
@@ -58,7 +59,9 @@ def load_model(path: str | Path) -> tuple[Model, dict, dict]:
         for a, b, v in meta["overrides"]:
             m.materials.overrides[(a, b)] = v
         for part, cls in _PARTS.items():
-            setattr(m, part, cls(*(z[f"{part}.{f}"].copy() for f in cls._fields)))
+            n = len(z[f"{part}.{cls._fields[0]}"])
+            setattr(m, part, cls(*(np.zeros(n) if part == "bonds" and f in st.DERIVED_BOND_FIELDS
+                                   else z[f"{part}.{f}"].copy() for f in cls._fields)))
         extra_arrays = {k[6:]: z[k].copy() for k in z.files if k.startswith("extra.")}
     m.time_s = meta["time_s"]
     m.n_steps = meta["n_steps"]

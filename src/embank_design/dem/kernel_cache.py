@@ -56,6 +56,8 @@ SAME_NUMBERS_AS = {
     "adab6927c32090b9": "65aeb69f0e73b831",
     # session 6: and the contact dashpots filled per listed pair (contacts.pair_damping)
     "7807d726cb360acb": "65aeb69f0e73b831",
+    # session 6: and the bond dashpots filled per bond (bonds.bond_damping)
+    "98e960a00824e84b": "65aeb69f0e73b831",
 }
 
 

@@ -116,6 +116,11 @@ class Bonds(NamedTuple):
     d0: np.ndarray       # distance at creation (parallel) [m]
     mscale: np.ndarray   # bending stiffness factor (1 = cement beam, 0 = flexible sheet) [-]
     broken: np.ndarray   # uint8
+    cn: np.ndarray       # normal dashpot coefficient [kg/s per m] (derived: bonds.bond_damping fills it)
+    ct: np.ndarray       # shear dashpot coefficient (derived)
+
+# fields filled from the others before any force (not saved: io.load_model leaves them zero)
+DERIVED_BOND_FIELDS = ("cn", "ct")
 
 
 class SideShear(NamedTuple):
@@ -186,7 +191,7 @@ def empty_walls(n: int = 0) -> Walls:
 def empty_bonds(n: int = 0) -> Bonds:
     z = lambda: np.zeros(n)  # noqa: E731
     return Bonds(np.zeros(n, dtype=np.int32), np.zeros(n, dtype=np.int32), np.zeros(n, dtype=np.int32),
-                 z(), z(), z(), z(), z(), z(), z(), z(), z(), np.ones(n), np.zeros(n, dtype=np.uint8))
+                 z(), z(), z(), z(), z(), z(), z(), z(), z(), np.ones(n), np.zeros(n, dtype=np.uint8), z(), z())
 
 
 def concat(a: NamedTuple, b: NamedTuple) -> NamedTuple:

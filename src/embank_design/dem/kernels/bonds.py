@@ -37,6 +37,36 @@ import numba
 from embank_design.dem.state import BOND_CONTACT, E_BOND_BREAK, E_VISCOUS
 
 
+@numba.njit(cache=True, error_model="numpy")
+def bond_damping(d, bonds, mats):
+    """Fill the dashpot coefficients of every bond (bonds.cn, bonds.ct [kg/s per m]).
+
+    They depend on the two disks' masses, the bond's stiffness and the pair's damping ratios,
+    which no kernel changes, so `bond_forces` reads them instead of taking two square roots and a
+    division per bond and step; the same expressions on the same values, so the same numbers.
+    `run_chunk` calls it at the start of every chunk, `compute_forces` before the forces."""
+    inv_m, mat = d.inv_m, d.mat
+    b_i, b_j, b_kind, b_kn, b_ks, b_rad, b_cn, b_ct = (bonds.i, bonds.j, bonds.kind, bonds.kn, bonds.ks,
+                                                       bonds.rad, bonds.cn, bonds.ct)
+    t_bn, t_bt = mats.beta_n, mats.beta_t
+    for b in range(b_i.shape[0]):
+        i = numba.uint32(b_i[b])
+        j = numba.uint32(b_j[b])
+        inv = inv_m[i] + inv_m[j]
+        m_eff = 1.0 / inv if inv > 0.0 else 0.0
+        if b_kind[b] == BOND_CONTACT:
+            kn = b_kn[b]
+            ks = b_ks[b]
+        else:
+            area = 2.0 * b_rad[b]
+            kn = b_kn[b] * area
+            ks = b_ks[b] * area
+        ai = numba.uint32(mat[i])
+        aj = numba.uint32(mat[j])
+        b_cn[b] = 2.0 * t_bn[ai, aj] * math.sqrt(m_eff * kn)
+        b_ct[b] = 2.0 * t_bt[ai, aj] * math.sqrt(m_eff * ks)
+
+
 # Speed notes (the numbers are bitwise those of the plain form, bench/fingerprint.py): arrays are
 # taken out of the NamedTuples once, indices read from arrays are cast to unsigned (no
 # negative-index wraparound), error_model="numpy" drops the ZeroDivisionError checks (every
@@ -44,13 +74,14 @@ from embank_design.dem.state import BOND_CONTACT, E_BOND_BREAK, E_VISCOUS
 @numba.njit(cache=True, error_model="numpy")
 def bond_forces(d, bonds, mats, dt, ledger):
     """Add the forces of intact bonds; break those past their strength. Returns bonds broken."""
-    x, y, r, vx, vy, w, inv_m, mat = d.x, d.y, d.r, d.vx, d.vy, d.w, d.inv_m, d.mat
+    x, y, r, vx, vy, w, mat = d.x, d.y, d.r, d.vx, d.vy, d.w, d.mat
     fx_, fy_, tq_ = d.fx, d.fy, d.tq
     b_i, b_j, b_kind, b_kn, b_ks, b_rad, b_sn, b_ss = (bonds.i, bonds.j, bonds.kind, bonds.kn, bonds.ks,
                                                        bonds.rad, bonds.sn, bonds.ss)
     b_fn, b_fs, b_mom, b_d0, b_mscale, b_broken = (bonds.fn, bonds.fs, bonds.mom, bonds.d0, bonds.mscale,
                                                    bonds.broken)
-    t_mu, t_kn, t_bn, t_bt = mats.mu, mats.kn, mats.beta_n, mats.beta_t
+    b_cn, b_ct = bonds.cn, bonds.ct
+    t_mu, t_kn = mats.mu, mats.kn
     e_break = ledger[E_BOND_BREAK]
     e_viscous = ledger[E_VISCOUS]
     nbroken = 0
@@ -70,8 +101,6 @@ def bond_forces(d, bonds, mats, dt, ledger):
         rvy = vy[j] - vy[i]
         vn = rvx * nx + rvy * ny
         vt = -rvx * ny + rvy * nx - r[i] * w[i] - r[j] * w[j]
-        inv = inv_m[i] + inv_m[j]
-        m_eff = 1.0 / inv if inv > 0.0 else 0.0
         ai = numba.uint32(mat[i])
         aj = numba.uint32(mat[j])
         if b_kind[b] == BOND_CONTACT:
@@ -113,9 +142,8 @@ def bond_forces(d, bonds, mats, dt, ledger):
         b_fn[b] = fn
         b_fs[b] = fs
         b_mom[b] = mom
-        beta = t_bn[ai, aj]
-        cn = 2.0 * beta * math.sqrt(m_eff * kn)
-        ct = 2.0 * t_bt[ai, aj] * math.sqrt(m_eff * ks)
+        cn = b_cn[b]
+        ct = b_ct[b]
         e_viscous += (cn * vn * vn + ct * vt * vt) * dt
         fnt = -fn - cn * vn      # force on j along n (tension pulls j back)
         ftt = fs - ct * vt

@@ -2,7 +2,7 @@
 
 import numba
 
-from embank_design.dem.kernels.bonds import bond_forces
+from embank_design.dem.kernels.bonds import bond_damping, bond_forces
 from embank_design.dem.kernels.contacts import disk_contacts, pair_damping, wall_contacts
 from embank_design.dem.kernels.integrate import drift_reset, kick, kick_drift_reset, zero_forces_add_gravity
 from embank_design.dem.kernels.neighbours import build, build_wall_list, needs_rebuild, walls_moved
@@ -30,6 +30,7 @@ def compute_forces(d, cl, walls, mats, bonds, nb, roll, side, params, ledger):
     """Forces at the current positions and (half-step) velocities. Returns bonds broken."""
     zero_forces_add_gravity(d, cl, params[P_G])
     pair_damping(d, nb, mats)
+    bond_damping(d, bonds, mats)
     return _interactions(d, walls, mats, bonds, nb, roll, side, params[P_DT], ledger)
 
 
@@ -56,6 +57,7 @@ def run_chunk(d, cl, walls, mats, bonds, nb, roll, side, params, ledger, nsteps)
             return 0, nbroken
     # masses or materials may have been changed between chunks
     pair_damping(d, nb, mats)
+    bond_damping(d, bonds, mats)
     # drift, reset forces to loads + gravity, and the rebuild test for the next step
     far = drift_reset(d, cl, dt, g, 0.9 * skin)
     for s in range(nsteps):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from embank_design.dem.kernels.bonds import bond_damping, bond_forces
-from embank_design.dem.kernels.contacts import disk_contacts, pair_damping
+from embank_design.dem.kernels.contacts import disk_contacts, pair_constants
 from embank_design.dem.kernels.rolling import rolling_resistance
 from embank_design.dem.materials import Material
 from embank_design.dem.model import Model
@@ -69,12 +69,12 @@ def test_fast_kernels_match_their_plain_forms_bitwise(seed):
             # (the release branch), bonds stretch
             d0.x[:] *= 1.005
             d0.y[:] *= 1.005
-        # disk contacts (the fast one reads the dashpots pair_damping fills)
+        # disk contacts (the fast one reads the dashpots pair_constants fills)
         runs = []
         for kernel in (disk_contacts, disk_contacts_plain):
             d, nb, ledger = _copy(d0), _copy(m.nb), ledger0.copy()
             if kernel is disk_contacts:
-                pair_damping(d, nb, m.mats)
+                pair_constants(d, nb, m.mats)
             kernel(d, nb, m.mats, bonds0, dt, ledger)
             runs.append((d, nb, ledger))
         (da, na, la), (db, nb_, lb) = runs
@@ -82,10 +82,12 @@ def test_fast_kernels_match_their_plain_forms_bitwise(seed):
         assert _same(na.fs, nb_.fs) and _same(la, lb)
         seen["contacts sliding"] += int(la[0] != ledger0[0])
         seen["contacts released"] += int(la[4] != ledger0[4])
-        # rolling resistance (the neighbour list is shared and read-only here)
+        # rolling resistance (the neighbour list is the model's; its histories are not written)
         runs = []
         for kernel in (rolling_resistance, rolling_resistance_plain):
             d, roll, ledger = _copy(d0), _copy(roll0), ledger0.copy()
+            if kernel is rolling_resistance:
+                pair_constants(d, m.nb, m.mats)  # R* and k_r of the slots (the model's list)
             kernel(d, m.nb, m.mats, bonds0, roll, dt, ledger)
             runs.append((d, roll, ledger))
         (da, ra, la), (db, rb, lb) = runs

@@ -58,6 +58,8 @@ SAME_NUMBERS_AS = {
     "7807d726cb360acb": "65aeb69f0e73b831",
     # session 6: and the bond dashpots filled per bond (bonds.bond_damping)
     "98e960a00824e84b": "65aeb69f0e73b831",
+    # session 6: and the rolling spring's R*, k_r filled per listed pair (contacts.pair_constants)
+    "20b6d2537745e2c5": "65aeb69f0e73b831",
 }
 
 

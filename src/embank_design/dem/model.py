@@ -283,7 +283,8 @@ class Model:
             disk_bonds=np.full((n, _KB), -1, np.int32), info=np.zeros(4, np.int64),
             wall_i=np.zeros(n + 64 if old is None else max(n + 64, len(old.wall_i)), np.int32),
             wall_start=np.zeros(nw + 1, np.int64), wall_ref=np.full((nw, 5), -1.0),  # unlisted
-            cn=np.zeros((n, k)), ct=np.zeros((n, k)))  # filled by pair_damping before any force
+            cn=np.zeros((n, k)), ct=np.zeros((n, k)), rstar=np.zeros((n, k)),
+            kr=np.zeros((n, k)))  # the last four filled by pair_constants before any force
         if old is not None:
             m = min(len(old.n), n)
             kk = min(old.j.shape[1], k)

@@ -168,8 +168,10 @@ class Neighbours(NamedTuple):
     wall_i: np.ndarray   # [M] disks within skin of a wall at the last rebuild, wall by wall (int32)
     wall_start: np.ndarray  # [n_wall + 1] wall w's disks are wall_i[wall_start[w]:wall_start[w + 1]] (int64)
     wall_ref: np.ndarray  # [n_wall, 5] x0, y0, x1, y1, active of each wall when listed (active -1: not listed)
-    cn: np.ndarray       # [N, K] normal dashpot coefficient of each listed pair [kg/s per m] (contacts.pair_damping)
+    cn: np.ndarray       # [N, K] normal dashpot coefficient of each listed pair [kg/s per m] (contacts.pair_constants)
     ct: np.ndarray       # [N, K] shear dashpot coefficient
+    rstar: np.ndarray    # [N, K] R* = ri·rj/(ri + rj) of each listed pair [m] (rolling)
+    kr: np.ndarray       # [N, K] rolling stiffness ks·R*² [N·m/m]
 
 
 def empty_disks(n: int = 0) -> Disks:

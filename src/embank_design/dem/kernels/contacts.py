@@ -32,27 +32,34 @@ def _damping(beta, gamma, m_eff, k):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def pair_damping(d, nb, mats):
-    """Fill the dashpot coefficients cn, ct [kg/s per m] of every listed pair (nb.cn, nb.ct).
+def pair_constants(d, nb, mats):
+    """Fill the constants of every listed pair: dashpot coefficients cn, ct [kg/s per m]
+    (nb.cn, nb.ct) and the rolling spring's R* = ri·rj/(ri + rj) [m] and k_r = ks·R*² [N·m/m]
+    (nb.rstar, nb.kr; kernels/rolling.py).
 
-    They depend on the pair's masses and materials only, which no kernel changes, so
-    `disk_contacts` reads them instead of taking two square roots and a division per pair and
-    step; the same expressions on the same values, so the same numbers. Call after every
-    neighbour rebuild and whenever masses or materials may have changed: `run_chunk` calls it at
-    the start of every chunk and after each rebuild, `compute_forces` before the forces."""
-    inv_m, mat = d.inv_m, d.mat
-    nb_j, nb_n, nb_cn, nb_ct = nb.j, nb.n, nb.cn, nb.ct
+    They depend on the pair's radii, masses and materials only, which no kernel changes, so
+    `disk_contacts` and `rolling_resistance` read them instead of taking two square roots and
+    two divisions per pair and step; the same expressions on the same values, so the same
+    numbers. Call after every neighbour rebuild and whenever masses or materials may have
+    changed: `run_chunk` calls it at the start of every chunk and after each rebuild,
+    `compute_forces` before the forces."""
+    inv_m, mat, r = d.inv_m, d.mat, d.r
+    nb_j, nb_n, nb_cn, nb_ct, nb_rstar, nb_kr = nb.j, nb.n, nb.cn, nb.ct, nb.rstar, nb.kr
     t_kn, t_ks = mats.kn, mats.ks
     t_bn, t_bt, t_gn, t_gt = mats.beta_n, mats.beta_t, mats.gamma_n, mats.gamma_t
     for i in range(inv_m.shape[0]):
         ai = numba.uint32(mat[i])
         inv_mi = inv_m[i]
+        ri = r[i]
         for k in range(nb_n[i]):
             j = numba.uint32(nb_j[i, k])
             aj = numba.uint32(mat[j])
             m_eff = 1.0 / (inv_mi + inv_m[j])
             nb_cn[i, k] = _damping(t_bn[ai, aj], t_gn[ai, aj], m_eff, t_kn[ai, aj])
             nb_ct[i, k] = _damping(t_bt[ai, aj], t_gt[ai, aj], m_eff, t_ks[ai, aj])
+            rstar = ri * r[j] / (ri + r[j])
+            nb_rstar[i, k] = rstar
+            nb_kr[i, k] = t_ks[ai, aj] * rstar * rstar
 
 
 # Speed notes (all results bitwise as the plain form): arrays are taken out of the NamedTuples

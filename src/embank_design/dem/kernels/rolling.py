@@ -52,17 +52,18 @@ def _carry_history(nb, roll):
 # kr > 0 for any pair of real disks), and the ledger sums and disk i's torque live in locals
 # (numba cannot prove the arrays do not alias, so it would reload them after every store). The
 # order of every addition is that of the plain loop: while disk i is visited only its own pairs
-# (i, j > i) touch tq[i].
+# (i, j > i) touch tq[i]. R* and k_r of each listed pair are read from the slots
+# contacts.pair_constants fills (the same expressions, once per chunk and rebuild).
 @numba.njit(cache=True, error_model="numpy")
 def rolling_resistance(d, nb, mats, bonds, roll, dt, ledger):
     """Add rolling-resistance torques for touching, unbonded pairs with mu_r > 0."""
     if roll.seen[0] != nb.info[0]:
         _carry_history(nb, roll)
     x, y, r, w, mat, tq_ = d.x, d.y, d.r, d.w, d.mat, d.tq
-    nb_j, nb_n, nb_bond = nb.j, nb.n, nb.bond
+    nb_j, nb_n, nb_bond, nb_rstar, nb_kr = nb.j, nb.n, nb.bond, nb.rstar, nb.kr
     mr_ = roll.mr
     broken = bonds.broken
-    t_mur, t_ks, t_kn = mats.mu_r, mats.ks, mats.kn
+    t_mur, t_kn = mats.mu_r, mats.kn
     e_loss = ledger[E_CONTACT_LOSS]
     e_friction = ledger[E_FRICTION]
     for i in range(x.shape[0]):
@@ -86,11 +87,10 @@ def rolling_resistance(d, nb, mats, bonds, roll, dt, ledger):
                 continue  # an intact contact bond already locks the pair
             dx = x[j] - xi
             dy = y[j] - yi
-            rj = r[j]
-            rs = ri + rj
+            rs = ri + r[j]
             dist2 = dx * dx + dy * dy
-            rstar = ri * rj / rs
-            kr = t_ks[ai, aj] * rstar * rstar
+            rstar = nb_rstar[i, k]
+            kr = nb_kr[i, k]
             if dist2 >= rs * rs:
                 mo = mr_[i, k]
                 if mo != 0.0:

@@ -3,7 +3,7 @@
 import numba
 
 from embank_design.dem.kernels.bonds import bond_damping, bond_forces
-from embank_design.dem.kernels.contacts import disk_contacts, pair_damping, wall_contacts
+from embank_design.dem.kernels.contacts import disk_contacts, pair_constants, wall_contacts
 from embank_design.dem.kernels.integrate import drift_reset, kick, kick_drift_reset, zero_forces_add_gravity
 from embank_design.dem.kernels.neighbours import build, build_wall_list, needs_rebuild, walls_moved
 from embank_design.dem.kernels.rolling import rolling_resistance
@@ -29,7 +29,7 @@ def _interactions(d, walls, mats, bonds, nb, roll, side, dt, ledger):
 def compute_forces(d, cl, walls, mats, bonds, nb, roll, side, params, ledger):
     """Forces at the current positions and (half-step) velocities. Returns bonds broken."""
     zero_forces_add_gravity(d, cl, params[P_G])
-    pair_damping(d, nb, mats)
+    pair_constants(d, nb, mats)
     bond_damping(d, bonds, mats)
     return _interactions(d, walls, mats, bonds, nb, roll, side, params[P_DT], ledger)
 
@@ -56,7 +56,7 @@ def run_chunk(d, cl, walls, mats, bonds, nb, roll, side, params, ledger, nsteps)
         if build(d, nb, bonds, skin) != 0 or build_wall_list(d, walls, nb, skin) > nb.wall_i.shape[0]:
             return 0, nbroken
     # masses or materials may have been changed between chunks
-    pair_damping(d, nb, mats)
+    pair_constants(d, nb, mats)
     bond_damping(d, bonds, mats)
     # drift, reset forces to loads + gravity, and the rebuild test for the next step
     far = drift_reset(d, cl, dt, g, 0.9 * skin)
@@ -70,7 +70,7 @@ def run_chunk(d, cl, walls, mats, bonds, nb, roll, side, params, ledger, nsteps)
             if build(d, nb, bonds, skin) != 0 or build_wall_list(d, walls, nb, skin) > nb.wall_i.shape[0]:
                 kick(d, cl, dt, alpha, ledger)
                 return s + 1, nbroken
-            pair_damping(d, nb, mats)
+            pair_constants(d, nb, mats)
         # kick of step s and drift of step s + 1 in one pass
         far = kick_drift_reset(d, cl, dt, alpha, g, 0.9 * skin, ledger)
     return nsteps, nbroken

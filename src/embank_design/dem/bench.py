@@ -41,6 +41,10 @@ DT_S = 2.0e-4
 SKIN_M = 0.008
 GRAVITY_M_S2 = 9.81
 KE_CHECK_STEPS = (1, 10, 100, 1000)
+# neighbour slots per disk: a settled bed lists 2.7 partners a disk, at most ~7; 8 slots make a
+# disk's row of doubles one 64-byte cache line (12 made 96 B: two lines for half the disks).
+# More partners grow the slots (Model.run); the list and the numbers do not depend on it.
+BENCH_K_SLOTS = 8
 
 
 @dataclass(frozen=True)
@@ -120,7 +124,7 @@ def read_lammps_dump(path: str) -> Bed:
 
 def bench_model(bed: Bed, skin_m: float = SKIN_M) -> Model:
     """A Model of `bed` with the benchmark contact model and box, zero contact history."""
-    m = Model(gravity_m_s2=GRAVITY_M_S2, skin_m=skin_m)
+    m = Model(gravity_m_s2=GRAVITY_M_S2, skin_m=skin_m, k_slots=BENCH_K_SLOTS)
     m.add_material(Material("disk", 2 * KN_N_M, 2 * KS_N_M, MU))  # pair values set below
     m.add_material(Material("wall", 2 * KN_N_M, 2 * KS_N_M, MU))
     m.set_pair("disk", "disk", kn=KN_N_M, ks=KS_N_M, mu=MU, gamma_n=GAMMA_N_S, gamma_t=GAMMA_T_S)
@@ -138,6 +142,10 @@ def bench_model(bed: Bed, skin_m: float = SKIN_M) -> Model:
     m.add_wall((0.0, -far), (0.0, far), "wall")
     m.add_wall((bed.width_m, -far), (bed.width_m, far), "wall")
     m.set_phase(0.0, dt_s=DT_S)
+    # disks in Z-order of cells, as LAMMPS keeps its atoms (`atom_modify sort`, on by default):
+    # the dump's lattice order puts a disk's upper and lower partners a whole row (1440 disks at
+    # 64k) away in memory
+    m.sort_spatially()
     return m
 
 

@@ -247,6 +247,47 @@ class Model:
         later = self.disks.clump > clump
         self.disks.clump[later] -= 1
 
+    def sort_spatially(self) -> np.ndarray:
+        """Renumber the disks along a Z-order (Morton) curve of cells 2·r_max + skin wide, so
+        that disks near in space are near in memory; returns `order` (new disk k was old
+        order[k]).
+
+        For large models, whose arrays outgrow a core's L2 cache (beyond ~10k disks): the contact
+        loop then finds a disk's partners in cache (DESIGN §11, the 64k bench bed). The physics is
+        the same, but the forces on a disk are summed in another order, so the numbers differ in
+        their last bits, and a chaotic run diverges from the unsorted one as a new seed would.
+        The embankment builder does not call it (2–6k disks fit in L2, and the shipped results
+        are those of the builder's order). Contact history is reset, as in `remove_disks`: call
+        it before running; disk indices held outside the model must be mapped through `order`."""
+        d = self.disks
+        n = len(d.x)
+        if n == 0:
+            return np.arange(0)
+        cell = 2.0 * float(d.r.max()) + self.skin_m
+        cx = np.floor((d.x - d.x.min()) / cell).astype(np.uint64)
+        cy = np.floor((d.y - d.y.min()) / cell).astype(np.uint64)
+
+        def spread(v):  # bits b of v to bits 2b (v < 2^32)
+            v = (v | (v << np.uint64(16))) & np.uint64(0x0000FFFF0000FFFF)
+            v = (v | (v << np.uint64(8))) & np.uint64(0x00FF00FF00FF00FF)
+            v = (v | (v << np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+            v = (v | (v << np.uint64(2))) & np.uint64(0x3333333333333333)
+            return (v | (v << np.uint64(1))) & np.uint64(0x5555555555555555)
+
+        order = np.argsort(spread(cx) | (spread(cy) << np.uint64(1)), kind="stable")
+        new_index = np.empty(n, np.int64)
+        new_index[order] = np.arange(n)
+        self.disks = st.select(d, order)
+        if len(self.side.k):
+            self.side = st.select(self.side, order)
+        self.bonds.i[:] = new_index[self.bonds.i]
+        self.bonds.j[:] = new_index[self.bonds.j]
+        self.nb = None
+        self._grow_neighbours()
+        self._index_contact_bonds()
+        self.disks.x_ref[:] = np.inf
+        return order
+
     def remove_disks(self, mask: np.ndarray) -> None:
         """Delete the disks where mask is True, with their bonds (contact history is reset)."""
         keep = ~np.asarray(mask, dtype=bool)

@@ -9,11 +9,21 @@ cub-m5000-E2402.5-h3-meano-R-s0 reran there to the same step count (96 641) and 
 
 from embank_design.impact.fingerprint import fingerprint
 
-# recorded 2026-12-17 with the kernels of source 65aeb69f0e73b831 (the design basis's), and
-# reproduced by the hoisted rolling and bond kernels (source adab6927c32090b9)
-TINY_DIGESTS = {"disks": "47f61a270422a7ab", "bonds": "e79a1ed55bce504c", "ledger": "87f5fef8381e8427",
+# recorded 2026-12-17: the kernels of source 65aeb69f0e73b831 (the design basis's) from a cached
+# build, reproduced by session 6's kernels (sources listed in kernel_cache.SAME_NUMBERS_AS). From
+# a build made in the same process the old kernels gave other digests (47f61a27..., contact
+# history not reset); a fresh build now goes on from its saved file (embankment/cache.py), so both
+# paths give these.
+TINY_DIGESTS = {"disks": "2ea00e49b914f96d", "bonds": "8ddbb803ea9130eb", "ledger": "e74bbc0390efa2fb",
                 "steps": "16820"}
 
 
 def test_tiny_case_fingerprint_is_unchanged():
     assert fingerprint("tiny") == TINY_DIGESTS
+
+
+def test_a_fresh_build_and_its_cached_copy_give_the_same_run(tmp_path, monkeypatch):
+    monkeypatch.setenv("EMBANK_CACHE_DIR", str(tmp_path))   # empty: the first call builds
+    first = fingerprint("tiny", 0.1)
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+    assert fingerprint("tiny", 0.1) == first                # the second loads the saved build

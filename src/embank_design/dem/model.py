@@ -277,15 +277,7 @@ class Model:
         order = np.argsort(spread(cx) | (spread(cy) << np.uint64(1)), kind="stable")
         new_index = np.empty(n, np.int64)
         new_index[order] = np.arange(n)
-        self.disks = st.select(d, order)
-        if len(self.side.k):
-            self.side = st.select(self.side, order)
-        self.bonds.i[:] = new_index[self.bonds.i]
-        self.bonds.j[:] = new_index[self.bonds.j]
-        self.nb = None
-        self._grow_neighbours()
-        self._index_contact_bonds()
-        self.disks.x_ref[:] = np.inf
+        self._take_disks(order, new_index, np.arange(len(self.bonds.i)))
         return order
 
     def remove_disks(self, mask: np.ndarray) -> None:
@@ -293,12 +285,16 @@ class Model:
         keep = ~np.asarray(mask, dtype=bool)
         if np.any(self.disks.clump[~keep] >= 0):
             raise ValueError("cannot remove clump members")
-        new_index = np.cumsum(keep) - 1
-        self.disks = st.select(self.disks, np.nonzero(keep)[0])
-        if len(self.side.k):
-            self.side = st.select(self.side, np.nonzero(keep)[0])
         bk = keep[self.bonds.i] & keep[self.bonds.j]
-        self.bonds = st.select(self.bonds, np.nonzero(bk)[0])
+        self._take_disks(np.nonzero(keep)[0], np.cumsum(keep) - 1, np.nonzero(bk)[0])
+
+    def _take_disks(self, rows: np.ndarray, new_index: np.ndarray, bonds_kept: np.ndarray) -> None:
+        """Keep disks `rows` in that order (old disk k becomes new_index[k]) and bonds `bonds_kept`
+        (both ends among the rows); contact history is reset."""
+        self.disks = st.select(self.disks, rows)
+        if len(self.side.k):
+            self.side = st.select(self.side, rows)
+        self.bonds = st.select(self.bonds, bonds_kept)
         self.bonds.i[:] = new_index[self.bonds.i]
         self.bonds.j[:] = new_index[self.bonds.j]
         self.nb = None

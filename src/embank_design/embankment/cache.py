@@ -83,7 +83,13 @@ def get_built(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progress=None)
     save_model(path, built.model, extra=built.info,
                extra_arrays={"layer": built.layer, "side": built.side, "bond_role": built.bond_role,
                              "bond_layer": built.bond_layer})
-    built.info["cached"] = False
-    return built
+    # Go on from the saved file, not from the model in memory: a load resets the contact history
+    # and the neighbour list (io.load_model), so a run from the build just made must start from
+    # what a later run will load, or the same case gives two results depending on whether its
+    # build was cached (seen: the unreinforced Meano escape at 500 kJ, penetration 0.563 m from a
+    # fresh build against 0.696 m from the cached one; fixed in session 6).
+    model, info, arr = load_model(path)
+    return Built(model, spec, seed, arr["layer"], arr["side"], arr["bond_role"], arr["bond_layer"],
+                 dict(info, cached=False))
 
 

@@ -2,9 +2,11 @@
 
 A kernel edit meant for speed alone must keep it (and is then listed in
 kernel_cache.SAME_NUMBERS_AS); an edit that changes the numbers changes the model hash, and this
-digest is updated with it, on purpose. The digests were the same on the Intel Xeon VM of
-sessions 1-5 and the AMD EPYC VM of session 6: on the Meano case, the shipped row
-cub-m5000-E2402.5-h3-meano-R-s0 reran there to the same step count (96 641) and ending.
+digest is updated with it, on purpose. The digest was recorded on the AMD EPYC VM of session 6;
+results there are those of the Intel Xeon VM of sessions 1-5 (the shipped Meano row
+cub-m5000-E2402.5-h3-meano-R-s0 reran to the same 96 641 steps, ending and outputs), so it is
+expected to hold on either; if another CPU gives other digests, the plain-form test
+(tests/physics/test_kernel_plain_forms.py) still says whether a kernel edit kept the numbers.
 """
 
 from embank_design.impact.fingerprint import fingerprint

@@ -74,9 +74,7 @@ def get_built(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progress=None)
     path = cache_dir() / f"{build_key(spec, seed, mats)}.npz"
     if path.is_file():
         try:
-            model, info, arr = load_model(path)
-            return Built(model, spec, seed, arr["layer"], arr["side"], arr["bond_role"], arr["bond_layer"],
-                         dict(info, cached=True))
+            return _load(path, spec, seed, cached=True)
         except (OSError, KeyError, ValueError):
             path.unlink(missing_ok=True)  # unreadable (older format): rebuild
     built = build_embankment(spec, seed, mats, progress=progress)
@@ -88,8 +86,12 @@ def get_built(spec: EmbankmentSpec, seed: int, mats: MaterialSet, progress=None)
     # what a later run will load, or the same case gives two results depending on whether its
     # build was cached (seen: the unreinforced Meano escape at 500 kJ, penetration 0.563 m from a
     # fresh build against 0.696 m from the cached one; fixed in session 6).
+    return _load(path, spec, seed, cached=False)
+
+
+def _load(path: Path, spec: EmbankmentSpec, seed: int, cached: bool) -> Built:
     model, info, arr = load_model(path)
     return Built(model, spec, seed, arr["layer"], arr["side"], arr["bond_role"], arr["bond_layer"],
-                 dict(info, cached=False))
+                 dict(info, cached=cached))
 
 

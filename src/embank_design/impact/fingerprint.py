@@ -4,8 +4,10 @@ A kernel change that keeps the arithmetic (the same operations in the same order
 memory access or the loop structure changed) must leave these digests unchanged: the build
 (gravity compaction, bonding, facing) and the impact both run on the kernels, so the digest
 covers every one of them. `bench/fingerprint.py` prints them; `tests/check/test_kernel_fingerprint.py`
-checks the tiny case against its stored digest. Call with `EMBANK_CACHE_DIR` pointing at an empty
-directory, or a cached build made by other kernels is used.
+checks the tiny case against its stored digest. The digest is the same whether the build is made
+or loaded (embankment/cache.py goes on from the saved file either way); to have the kernels under
+test make the build too, point `EMBANK_CACHE_DIR` at an empty directory (the bench script does):
+a build cached under the same numbers hash (kernel_cache.SAME_NUMBERS_AS) would be loaded.
 """
 
 from __future__ import annotations
@@ -19,7 +21,8 @@ from embank_design.config import BlockSpec, CaseSpec, EmbankmentSpec, GeometrySp
 from embank_design.impact.runner import run_impact
 
 # tiny: the section and block of tests/check/test_tiny_impact.py (B's prior kappa 5.5), 0.5 s of
-# impact; meano: the campaign-resolution Meano section, the shipped kappa-20 model, seed 0, 0.3 s
+# impact; meano: the campaign-resolution Meano section at kappa 20.0, seed 0, 0.3 s (not the shipped
+# model: its calibrated kappa is 19.999999999999996, another model hash and another run)
 CASES = {
     "tiny": (CaseSpec(embankment=EmbankmentSpec(geometry=GeometrySpec(height_m=2.4, base_width_m=3.5, n_layers=4),
                                                 resolution="tiny"),

@@ -60,6 +60,9 @@ SAME_NUMBERS_AS = {
     "98e960a00824e84b": "65aeb69f0e73b831",
     # session 6: and the rolling spring's R*, k_r filled per listed pair (contacts.pair_constants)
     "20b6d2537745e2c5": "65aeb69f0e73b831",
+    # session 7: and a bond's stored energy taken only when it breaks; a clump's cos/sin once per
+    # run of members (place_members)
+    "d57d85a5403aa75e": "65aeb69f0e73b831",
 }
 
 

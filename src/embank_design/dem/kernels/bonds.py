@@ -71,6 +71,8 @@ def bond_damping(d, bonds, mats):
 # taken out of the NamedTuples once, indices read from arrays are cast to unsigned (no
 # negative-index wraparound), error_model="numpy" drops the ZeroDivisionError checks (every
 # divisor is tested or positive), and the ledger sums live in locals, added in the same order.
+# A bond's stored energy (two or three divisions) is taken only when it breaks, the one step
+# where the ledger books it.
 @numba.njit(cache=True, error_model="numpy")
 def bond_forces(d, bonds, mats, dt, ledger):
     """Add the forces of intact bonds; break those past their strength. Returns bonds broken."""
@@ -103,6 +105,7 @@ def bond_forces(d, bonds, mats, dt, ledger):
         vt = -rvx * ny + rvy * nx - r[i] * w[i] - r[j] * w[j]
         ai = numba.uint32(mat[i])
         aj = numba.uint32(mat[j])
+        e_el = 0.0
         if b_kind[b] == BOND_CONTACT:
             kn = b_kn[b]
             ks = b_ks[b]
@@ -111,8 +114,8 @@ def bond_forces(d, bonds, mats, dt, ledger):
             mom = 0.0
             compression = -fn if fn < 0.0 else 0.0
             broken = fn >= b_sn[b] or abs(fs) >= b_ss[b] + t_mu[ai, aj] * compression
-            e_el = 0.5 * fn * fn / kn + 0.5 * fs * fs / ks
             if broken:
+                e_el = 0.5 * fn * fn / kn + 0.5 * fs * fs / ks
                 # what an overlapping contact goes on storing is not released by the rupture
                 ov = r[i] + r[j] - dist
                 if ov > 0.0:
@@ -130,7 +133,8 @@ def bond_forces(d, bonds, mats, dt, ledger):
             sigma = fn / area + abs(mom) * rad / inertia
             tau = abs(fs) / area
             broken = sigma >= b_sn[b] or tau >= b_ss[b]
-            e_el = 0.5 * fn * fn / kn + 0.5 * fs * fs / ks + (0.5 * mom * mom / km if km > 0.0 else 0.0)
+            if broken:
+                e_el = 0.5 * fn * fn / kn + 0.5 * fs * fs / ks + (0.5 * mom * mom / km if km > 0.0 else 0.0)
         if broken:
             b_broken[b] = 1
             b_fn[b] = 0.0

@@ -110,12 +110,19 @@ def place_members(d, cl):
     """Put clump members where their clump is, with the rigid-body velocity."""
     if cl.x.shape[0] == 0:
         return
+    # a clump's members are listed together: its cos and sin are taken once per run of members
+    # (the same values, so the same numbers)
+    c_last = -1
+    ct = 1.0
+    st = 0.0
     for i in range(d.x.shape[0]):
         c = d.clump[i]
         if c < 0:
             continue
-        ct = math.cos(cl.th[c])
-        st = math.sin(cl.th[c])
+        if c != c_last:
+            ct = math.cos(cl.th[c])
+            st = math.sin(cl.th[c])
+            c_last = c
         ox = ct * d.bx[i] - st * d.by[i]
         oy = st * d.bx[i] + ct * d.by[i]
         d.x[i] = cl.x[c] + ox

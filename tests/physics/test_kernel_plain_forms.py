@@ -11,11 +11,12 @@ import pytest
 
 from embank_design.dem.kernels.bonds import bond_damping, bond_forces
 from embank_design.dem.kernels.contacts import disk_contacts, pair_constants
+from embank_design.dem.kernels.neighbours import build
 from embank_design.dem.kernels.rolling import rolling_resistance
 from embank_design.dem.materials import Material
 from embank_design.dem.model import Model
 from embank_design.dem.state import DERIVED_BOND_FIELDS
-from tests.plain_kernels import bond_forces_plain, disk_contacts_plain, rolling_resistance_plain
+from tests.plain_kernels import bond_forces_plain, build_plain, disk_contacts_plain, rolling_resistance_plain
 
 
 def _copy(t):
@@ -112,4 +113,39 @@ def test_fast_kernels_match_their_plain_forms_bitwise(seed):
         m.run(steps=25, chunk=25)
     # the comparison covered the branches that matter: caps reached, histories released on
     # separation, bonds broken (counts over the 40 states)
+    assert all(v > 0 for v in seen.values()), seen
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_fast_neighbour_build_matches_its_plain_form_bitwise(seed):
+    """The hoisted `build` lists the same pairs in the same slots, with the same carried shear
+    history and bond ids, as its plain form: on the jostling packing as it runs, with the grid
+    row fixed and eight soil disks made one clump (pairs the list must leave out), and with
+    rows of two slots (the overflow path)."""
+    m = _model(seed)
+    m._prepare()
+    seen = {"history carried": 0, "bonded pairs": 0, "overflow": 0}
+    for it in range(20):
+        d0 = _copy(m.disks)
+        if it % 2:
+            d0.inv_m[:16] = 0.0           # the grid row fixed: fixed pairs are not listed
+            d0.clump[16:24] = 0           # eight soil disks one body: no pairs inside it
+        for k_slots in (m.nb.j.shape[1], 2):
+            runs = []
+            for kernel in (build, build_plain):
+                d, nb = _copy(d0), _copy(m.nb)
+                if k_slots != nb.j.shape[1]:
+                    nb = type(nb)(*(a[:, :k_slots].copy() if a.ndim == 2 and a.shape[1] == m.nb.j.shape[1]
+                                    and a.shape[0] == len(d.x) else a for a in nb))
+                    nb = nb._replace(n=np.minimum(nb.n, k_slots))
+                flag = kernel(d, nb, m.bonds, m.skin_m)
+                runs.append((d, nb, flag))
+            (da, na, fa), (db, nb_, fb) = runs
+            assert fa == fb
+            assert all(_same(a, b) for a, b in zip(na, nb_))
+            assert _same(da.x_ref, db.x_ref) and _same(da.y_ref, db.y_ref)
+            seen["overflow"] += fa
+            seen["history carried"] += int(np.count_nonzero(na.fs))
+            seen["bonded pairs"] += int(np.count_nonzero(na.bond >= 0))
+        m.run(steps=25, chunk=25)
     assert all(v > 0 for v in seen.values()), seen

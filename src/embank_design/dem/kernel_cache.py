@@ -63,6 +63,8 @@ SAME_NUMBERS_AS = {
     # session 7: and a bond's stored energy taken only when it breaks; a clump's cos/sin once per
     # run of members (place_members)
     "d57d85a5403aa75e": "65aeb69f0e73b831",
+    # session 7: and the neighbour build hoisted (locals, one test for index and distance)
+    "7aa85be466dd2961": "65aeb69f0e73b831",
 }
 
 

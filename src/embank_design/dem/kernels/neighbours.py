@@ -28,34 +28,45 @@ def needs_rebuild(d, skin):
     return False
 
 
+# Speed notes (the list is bitwise that of the plain form, tests/plain_kernels.py): arrays are
+# taken out of the NamedTuples once, indices read from arrays are cast to unsigned, disk i's
+# values live in locals, and a candidate's tests (index, distance, clump, fixed pair) are all
+# filters, so taking them in another order lists the same pairs in the same slots.
 @numba.njit(cache=True)
 def build(d, nb, bonds, skin):
     """Rebuild the half list. Returns 0, or 1 if a disk had more than K partners (grow K)."""
-    n = d.x.shape[0]
-    kmax = nb.j.shape[1]
+    x, y, r, clump, inv_m = d.x, d.y, d.r, d.clump, d.inv_m
+    nb_j, nb_n, nb_fs, nb_bond = nb.j, nb.n, nb.fs, nb.bond
+    j_old, n_old, fs_old = nb.j_old, nb.n_old, nb.fs_old
+    cell_of, order, cell_start, cell_fill, disk_bonds = nb.cell_of, nb.order, nb.cell_start, nb.cell_fill, nb.disk_bonds
+    b_i, b_j = bonds.i, bonds.j
+    n = x.shape[0]
+    kmax = nb_j.shape[1]
+    kb_max = disk_bonds.shape[1]
     if n == 0:
         return 0
     # keep the old list for history transfer
     for i in range(n):
-        nb.n_old[i] = nb.n[i]
-        for k in range(nb.n[i]):
-            nb.j_old[i, k] = nb.j[i, k]
-            nb.fs_old[i, k] = nb.fs[i, k]
+        ni = nb_n[i]
+        n_old[i] = ni
+        for k in range(ni):
+            j_old[i, k] = nb_j[i, k]
+            fs_old[i, k] = nb_fs[i, k]
     # grid over the current bounding box
     rmax = 0.0
-    xmin = d.x[0]
-    xmax = d.x[0]
-    ymin = d.y[0]
-    ymax = d.y[0]
+    xmin = x[0]
+    xmax = x[0]
+    ymin = y[0]
+    ymax = y[0]
     for i in range(n):
-        if d.r[i] > rmax:
-            rmax = d.r[i]
-        xmin = min(xmin, d.x[i])
-        xmax = max(xmax, d.x[i])
-        ymin = min(ymin, d.y[i])
-        ymax = max(ymax, d.y[i])
+        if r[i] > rmax:
+            rmax = r[i]
+        xmin = min(xmin, x[i])
+        xmax = max(xmax, x[i])
+        ymin = min(ymin, y[i])
+        ymax = max(ymax, y[i])
     cell = 2.0 * rmax + skin
-    ncell_max = nb.cell_fill.shape[0]
+    ncell_max = cell_fill.shape[0]
     nx = int((xmax - xmin) / cell) + 1
     ny = int((ymax - ymin) / cell) + 1
     while nx * ny > ncell_max:  # a disk far away: coarsen rather than allocate
@@ -67,29 +78,35 @@ def build(d, nb, bonds, skin):
     nb.info[3] = ny
     # counting sort of disks by cell
     for c in range(ncell + 1):
-        nb.cell_start[c] = 0
+        cell_start[c] = 0
     for i in range(n):
-        cx = int((d.x[i] - xmin) / cell)
-        cy = int((d.y[i] - ymin) / cell)
+        cx = int((x[i] - xmin) / cell)
+        cy = int((y[i] - ymin) / cell)
         c = cy * nx + cx
-        nb.cell_of[i] = c
-        nb.cell_start[c + 1] += 1
+        cell_of[i] = c
+        cell_start[c + 1] += 1
     for c in range(ncell):
-        nb.cell_start[c + 1] += nb.cell_start[c]
-        nb.cell_fill[c] = nb.cell_start[c]
+        cell_start[c + 1] += cell_start[c]
+        cell_fill[c] = cell_start[c]
     for i in range(n):
-        c = nb.cell_of[i]
-        nb.order[nb.cell_fill[c]] = i
-        nb.cell_fill[c] += 1
+        c = cell_of[i]
+        order[cell_fill[c]] = i
+        cell_fill[c] += 1
     # half list over the 3x3 block of cells
     overflow = 0
     for i in range(n):
-        nb.n[i] = 0
+        nb_n[i] = 0
     for i in range(n):
-        c = nb.cell_of[i]
+        c = cell_of[i]
         cx = c % nx
         cy = c // nx
-        ci = d.clump[i]
+        ci = clump[i]
+        xi = x[i]
+        yi = y[i]
+        ri = r[i]
+        fixed_i = inv_m[i] == 0.0 and ci < 0
+        ki = 0
+        ni_old = n_old[i]
         for oy in range(-1, 2):
             yy = cy + oy
             if yy < 0 or yy >= ny:
@@ -99,48 +116,51 @@ def build(d, nb, bonds, skin):
                 if xx < 0 or xx >= nx:
                     continue
                 cc = yy * nx + xx
-                for s in range(nb.cell_start[cc], nb.cell_start[cc + 1]):
-                    j = nb.order[s]
-                    if j <= i:
-                        continue
-                    if ci >= 0 and d.clump[j] == ci:
-                        continue
-                    if d.inv_m[i] == 0.0 and d.inv_m[j] == 0.0 and ci < 0 and d.clump[j] < 0:
-                        continue  # two fixed disks never interact
-                    dx = d.x[j] - d.x[i]
-                    dy = d.y[j] - d.y[i]
-                    cut = d.r[i] + d.r[j] + skin
-                    if dx * dx + dy * dy < cut * cut:
-                        k = nb.n[i]
+                for s in range(cell_start[cc], cell_start[cc + 1]):
+                    j = numba.uint32(order[s])
+                    # j > i and near, in one test: half the candidates fail the index test at
+                    # random, a branch the predictor misses; the distance is cheap to take anyway
+                    dx = x[j] - xi
+                    dy = y[j] - yi
+                    cut = ri + r[j] + skin
+                    if (j > i) & (dx * dx + dy * dy < cut * cut):
+                        cj = clump[j]
+                        if ci >= 0 and cj == ci:
+                            continue
+                        if fixed_i and inv_m[j] == 0.0 and cj < 0:
+                            continue  # two fixed disks never interact
+                        k = ki
                         if k >= kmax:
                             overflow = 1
                             continue
-                        nb.j[i, k] = j
+                        nb_j[i, k] = j
                         # carry shear history
                         fs = 0.0
-                        for ko in range(nb.n_old[i]):
-                            if nb.j_old[i, ko] == j:
-                                fs = nb.fs_old[i, ko]
+                        for ko in range(ni_old):
+                            if j_old[i, ko] == j:
+                                fs = fs_old[i, ko]
                                 break
-                        nb.fs[i, k] = fs
+                        nb_fs[i, k] = fs
                         # contact bond on this pair?
                         bid = -1
-                        for kb in range(nb.disk_bonds.shape[1]):
-                            b = nb.disk_bonds[i, kb]
+                        for kb in range(kb_max):
+                            b = disk_bonds[i, kb]
                             if b < 0:
                                 break
-                            if (bonds.i[b] == i and bonds.j[b] == j) or (bonds.i[b] == j and bonds.j[b] == i):
+                            bi = b_i[b]
+                            bj = b_j[b]
+                            if (bi == i and bj == j) or (bi == j and bj == i):
                                 bid = b
                                 break
-                        nb.bond[i, k] = bid
-                        nb.n[i] = k + 1
+                        nb_bond[i, k] = bid
+                        ki = k + 1
+                        nb_n[i] = ki
     for i in range(n):
-        d.x_ref[i] = d.x[i]
-        d.y_ref[i] = d.y[i]
+        d.x_ref[i] = x[i]
+        d.y_ref[i] = y[i]
     nb.info[0] += 1
     nb.info[1] = overflow
     return overflow
-
 
 
 @numba.njit(cache=True)

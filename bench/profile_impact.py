@@ -1,11 +1,14 @@
 """Where one impact case spends its time (not a test; DESIGN §11 asks for <= 15 s on one core).
 
     OMP_NUM_THREADS=1 NUMBA_NUM_THREADS=1 python bench/profile_impact.py [--slice-parameter 20] [--max-time 3]
+        [--set geogrid_density_kg_m3=3000]
 
 Part 1 times the phases of `run_impact` on the Meano case at campaign resolution: getting the
 built section (cache), preparation (materials + re-equilibration), the impact's numba chunks,
 and the Python around them (recorders, end-of-run tests). Part 2 times each kernel of a step on
 the state 20 ms into the impact, per call and per disk (process CPU time, best of trials).
+`--set KEY=VALUE` overrides a field of the case's material set (a lever experiment: another
+model, so another model hash); the impact's time step and outputs are printed with the phases.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from embank_design.dem.kernels.contacts import disk_contacts, wall_contacts
 from embank_design.dem.kernels.integrate import drift_reset, kick
 from embank_design.dem.kernels.neighbours import build
 from embank_design.dem.kernels.rolling import rolling_resistance
+from embank_design.embankment.materials import load as load_materials
 from embank_design.impact import runner
 
 
@@ -37,8 +41,8 @@ def _timed(table: dict, name: str, fn):
     return wrapper
 
 
-def phases(case: CaseSpec) -> dict:
-    """Wall time per phase of one run_impact call [s]."""
+def phases(case: CaseSpec, materials=None) -> dict:
+    """Wall time per phase of one run_impact call [s] (and the run's time step and outputs)."""
     t = defaultdict(float)
     patches = [(runner, "get_built"), (runner, "prepare"), (runner, "place_block"), (runner, "_block_in_contact"),
                (dem_model, "run_chunk"), (dem_model.Model, "energy")]
@@ -47,7 +51,7 @@ def phases(case: CaseSpec) -> dict:
         for obj, name, fn in saved:
             setattr(obj, name, _timed(t, name, fn))
         t0 = time.perf_counter()
-        run = runner.run_impact(case)
+        run = runner.run_impact(case, materials=materials)
         t["total"] = time.perf_counter() - t0
     finally:
         for obj, name, fn in saved:
@@ -55,6 +59,9 @@ def phases(case: CaseSpec) -> dict:
     t["n_steps"] = run.outputs["n_steps"]
     t["impact_time_s"] = run.outputs["impact_time_s"]
     t["settled"] = run.outputs["settled"]
+    t["dt_s"] = run.built.model.dt
+    t["outputs"] = {k: run.outputs[k] for k in ("ended_by", "uphill_penetration_m", "downhill_displacement_m",
+                                                 "crest_settlement_m", "energy_balance_error", "model_hash")}
     return dict(t)
 
 
@@ -135,10 +142,16 @@ def main() -> None:
     ap.add_argument("--slice-parameter", type=float, default=None)
     ap.add_argument("--max-time", type=float, default=3.0)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a material-set field (float), e.g. geogrid_density_kg_m3=3000")
     a = ap.parse_args()
     case = CaseSpec(seed=a.seed, max_time_s=a.max_time, slice_parameter=a.slice_parameter)
-    runner.run_impact(dataclasses_replace(case, max_time_s=0.05))  # build cache + compile, untimed
-    p = phases(case)
+    mats = None
+    if a.set:
+        mats = load_materials(case.embankment.materials)
+        mats = dataclasses_replace(mats, **{k: float(v) for k, v in (kv.split("=", 1) for kv in a.set)})
+    runner.run_impact(dataclasses_replace(case, max_time_s=0.05), materials=mats)  # build + compile, untimed
+    p = phases(case, mats)
     print(f"# phases of one Meano impact (campaign resolution, seed {a.seed}, max {a.max_time} s)")
     inside = p["run_chunk"]
     for name in ("get_built", "prepare", "place_block", "run_chunk", "energy", "_block_in_contact"):
@@ -147,6 +160,7 @@ def main() -> None:
           "  (recorders, end-of-run tests, measuring; includes the energy and contact tests above)")
     print(f"  {'total':18s} {p['total']:8.2f} s   {p['n_steps']} impact steps, {p['impact_time_s']:.3f} s simulated,"
           f" settled {p['settled']}")
+    print(f"  dt {p['dt_s']:.4g} s; {p['outputs']}")
     k = kernels(case)
     n = k["n_disks"]
     print(f"# kernels per call at 20 ms ({n} disks, {k['n_bonds_intact']} intact bonds, {k['pairs_listed']} pairs"

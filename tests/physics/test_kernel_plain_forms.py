@@ -116,36 +116,58 @@ def test_fast_kernels_match_their_plain_forms_bitwise(seed):
     assert all(v > 0 for v in seen.values()), seen
 
 
+def _narrow(nb, k_slots: int):
+    """A copy of the list `nb` in rows of k_slots slots (wider or narrower), contents kept."""
+    n, k = nb.j.shape
+
+    def resize(a):
+        if a.ndim != 2 or a.shape != (n, k):
+            return a.copy()
+        out = np.full((n, k_slots), -1 if a.dtype.kind == "i" else 0, a.dtype)
+        m = min(k, k_slots)
+        out[:, :m] = a[:, :m]
+        return out
+
+    out = type(nb)(*(resize(a) for a in nb))
+    return out._replace(n=np.minimum(nb.n, k_slots))
+
+
 @pytest.mark.parametrize("seed", [0, 1])
 def test_fast_neighbour_build_matches_its_plain_form_bitwise(seed):
     """The hoisted `build` lists the same pairs in the same slots, with the same carried shear
     history and bond ids, as its plain form: on the jostling packing as it runs, with the grid
-    row fixed and eight soil disks made one clump (pairs the list must leave out), and with
-    rows of two slots (the overflow path)."""
+    row fixed and eight soil disks made one clump (pairs the list must leave out). With rows of
+    two slots it overflows, and must then give back the list it was given (partners and shear
+    histories), which Model._rebuild grows and builds from again: so no history is lost
+    (tests/physics/test_neighbour_overflow.py checks the whole run)."""
     m = _model(seed)
     m._prepare()
-    seen = {"history carried": 0, "bonded pairs": 0, "overflow": 0}
+    seen = {"history carried": 0, "bonded pairs": 0, "overflow": 0, "history given back": 0}
     for it in range(20):
         d0 = _copy(m.disks)
         if it % 2:
             d0.inv_m[:16] = 0.0           # the grid row fixed: fixed pairs are not listed
             d0.clump[16:24] = 0           # eight soil disks one body: no pairs inside it
-        for k_slots in (m.nb.j.shape[1], 2):
-            runs = []
-            for kernel in (build, build_plain):
-                d, nb = _copy(d0), _copy(m.nb)
-                if k_slots != nb.j.shape[1]:
-                    nb = type(nb)(*(a[:, :k_slots].copy() if a.ndim == 2 and a.shape[1] == m.nb.j.shape[1]
-                                    and a.shape[0] == len(d.x) else a for a in nb))
-                    nb = nb._replace(n=np.minimum(nb.n, k_slots))
-                flag = kernel(d, nb, m.bonds, m.skin_m)
-                runs.append((d, nb, flag))
-            (da, na, fa), (db, nb_, fb) = runs
-            assert fa == fb
-            assert all(_same(a, b) for a, b in zip(na, nb_))
-            assert _same(da.x_ref, db.x_ref) and _same(da.y_ref, db.y_ref)
-            seen["overflow"] += fa
-            seen["history carried"] += int(np.count_nonzero(na.fs))
-            seen["bonded pairs"] += int(np.count_nonzero(na.bond >= 0))
+        runs = []
+        for kernel in (build, build_plain):
+            d, nb = _copy(d0), _copy(m.nb)
+            flag = kernel(d, nb, m.bonds, m.skin_m)
+            runs.append((d, nb, flag))
+        (da, na, fa), (db, nb_, fb) = runs
+        assert fa == fb == 0
+        assert all(_same(a, b) for a, b in zip(na, nb_))
+        assert _same(da.x_ref, db.x_ref) and _same(da.y_ref, db.y_ref)
+        seen["history carried"] += int(np.count_nonzero(na.fs))
+        seen["bonded pairs"] += int(np.count_nonzero(na.bond >= 0))
+        # the overflow path: rows of two slots; an overflowing build gives back what it was given
+        short = _narrow(m.nb, 2)
+        given = _copy(short)
+        flag = build(_copy(d0), short, m.bonds, m.skin_m)
+        if flag:
+            assert _same(short.n, given.n)
+            used = np.arange(2) < given.n[:, None]      # the slots in use (past them: scratch)
+            assert _same(short.j[used], given.j[used]) and _same(short.fs[used], given.fs[used])
+            seen["overflow"] += 1
+            seen["history given back"] += int(np.count_nonzero(given.fs))
         m.run(steps=25, chunk=25)
     assert all(v > 0 for v in seen.values()), seen

@@ -65,6 +65,9 @@ SAME_NUMBERS_AS = {
     "d57d85a5403aa75e": "65aeb69f0e73b831",
     # session 7: and the neighbour build hoisted (locals, one test for index and distance)
     "7aa85be466dd2961": "65aeb69f0e73b831",
+    # session 7: and an overflowing build gives back the list it was given (no shipped case
+    # overflows 12 slots: the default grid rebuilt from scratch gives the same 89 rows)
+    "7c89429834c17c25": "65aeb69f0e73b831",
 }
 
 

@@ -341,6 +341,20 @@ class Model:
         return st.Rolling(np.zeros((n, k)), np.zeros((n, k)), np.zeros((n, k), np.int32), np.zeros(n, np.int32),
                           np.full(1, -1, np.int64))
 
+    @staticmethod
+    def _widened_roll(roll: st.Rolling, k: int) -> st.Rolling:
+        """The rolling history `roll` in rows of k slots (k ≥ its own), slots and counts kept."""
+        n, k_old = roll.mr.shape
+        if n == 0:
+            return Model._empty_roll(0, k)
+        wide = Model._empty_roll(n, k)
+        wide.mr[:, :k_old] = roll.mr
+        wide.mr_old[:, :k_old] = roll.mr_old
+        wide.j_seen[:, :k_old] = roll.j_seen
+        wide.n_seen[:] = roll.n_seen
+        wide.seen[:] = roll.seen
+        return wide
+
     def _ensure_roll(self) -> None:
         """Rolling history slots, only when some material resists rolling (else zero-size)."""
         n, k = self.nb.j.shape
@@ -461,8 +475,14 @@ class Model:
 
     def _rebuild(self) -> None:
         while knb.build(self.disks, self.nb, self.bonds, self.skin_m) != 0:
+            # a row overflowed: the build gave back the list it started from; grow the rows
+            # keeping that list, its shear histories and the rolling moments, so the run goes
+            # on exactly as with rows long enough from the start
+            # (the forces stand: the disks did not change, only the list's storage did)
+            roll, valid = self.roll, self._forces_valid
             self._grow_neighbours(self._k + 8)
             self._index_contact_bonds()
+            self.roll, self._forces_valid = self._widened_roll(roll, self._k), valid
         while (need := knb.build_wall_list(self.disks, self.walls, self.nb, self.skin_m)) > len(self.nb.wall_i):
             self.nb = self.nb._replace(wall_i=np.zeros(2 * need, np.int32))
         self._ensure_roll()

@@ -34,7 +34,8 @@ def needs_rebuild(d, skin):
 # filters, so taking them in another order lists the same pairs in the same slots.
 @numba.njit(cache=True)
 def build(d, nb, bonds, skin):
-    """Rebuild the half list. Returns 0, or 1 if a disk had more than K partners (grow K)."""
+    """Rebuild the half list. Returns 0, or 1 if a disk had more than K partners: then the list
+    is left as it was (partners and shear histories) for a rebuild after the rows are grown."""
     x, y, r, clump, inv_m = d.x, d.y, d.r, d.clump, d.inv_m
     nb_j, nb_n, nb_fs, nb_bond = nb.j, nb.n, nb.fs, nb.bond
     j_old, n_old, fs_old = nb.j_old, nb.n_old, nb.fs_old
@@ -155,6 +156,16 @@ def build(d, nb, bonds, skin):
                         nb_bond[i, k] = bid
                         ki = k + 1
                         nb_n[i] = ki
+    if overflow:
+        # give back the list this build started from, so that the build after the rows are
+        # grown carries every pair's shear history from it (the overflowing pairs' included);
+        # the bond ids are left as written, the next build sets them
+        for i in range(n):
+            ni = n_old[i]
+            nb_n[i] = ni
+            for k in range(ni):
+                nb_j[i, k] = j_old[i, k]
+                nb_fs[i, k] = fs_old[i, k]
     for i in range(n):
         d.x_ref[i] = x[i]
         d.y_ref[i] = y[i]

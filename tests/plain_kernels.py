@@ -8,7 +8,8 @@ import numba
 
 from embank_design.dem.kernels.contacts import _damping
 from embank_design.dem.kernels.rolling import _carry_history as carry_history
-from embank_design.dem.state import BOND_CONTACT, E_BOND_BREAK, E_CONTACT_LOSS, E_FRICTION, E_VISCOUS
+from embank_design.dem.state import (BOND_CONTACT, E_BOND_BREAK, E_CONTACT_LOSS, E_EXTERNAL, E_FRICTION, E_LOCAL,
+                                     E_VISCOUS)
 
 
 @numba.njit
@@ -332,3 +333,144 @@ def build_plain(d, nb, bonds, skin):
     nb.info[0] += 1
     nb.info[1] = overflow
     return overflow
+
+
+# dem/kernels/integrate.py kick_drift_reset and place_members (with _local), before session 7's
+# merged passes and the per-clump cos/sin
+@numba.njit(inline="always")
+def _local_plain(f, v, alpha):
+    if v > 0.0:
+        return f - alpha * abs(f)
+    if v < 0.0:
+        return f + alpha * abs(f)
+    return f
+
+
+@numba.njit
+def place_members_plain(d, cl):
+    """Put clump members where their clump is, with the rigid-body velocity."""
+    if cl.x.shape[0] == 0:
+        return
+    for i in range(d.x.shape[0]):
+        c = d.clump[i]
+        if c < 0:
+            continue
+        ct = math.cos(cl.th[c])
+        st = math.sin(cl.th[c])
+        ox = ct * d.bx[i] - st * d.by[i]
+        oy = st * d.bx[i] + ct * d.by[i]
+        d.x[i] = cl.x[c] + ox
+        d.y[i] = cl.y[c] + oy
+        d.vx[i] = cl.vx[c] - cl.w[c] * oy
+        d.vy[i] = cl.vy[c] + cl.w[c] * ox
+        d.th[i] = cl.th[c]
+        d.w[i] = cl.w[c]
+
+
+@numba.njit
+def kick_drift_reset_plain(d, cl, dt, alpha, g, skin, ledger):
+    """`kick` of this step followed by `drift_reset` of the next, in one pass over the free disks
+    (one sweep of memory instead of two). The arithmetic is that of the two kernels in turn
+    (full-step velocity, then the next half kick from it), so the numbers are the same; the
+    ledger terms are added in the same order. Returns `drift_reset`'s rebuild flag."""
+    h = 0.5 * dt
+    lim2 = 0.25 * skin * skin
+    far = False
+    x, y, th, vx, vy, w = d.x, d.y, d.th, d.vx, d.vy, d.w
+    fx_, fy_, tq_, inv_m, inv_I, clump = d.fx, d.fy, d.tq, d.inv_m, d.inv_I, d.clump
+    ex, ey, m, x_ref, y_ref = d.ex, d.ey, d.m, d.x_ref, d.y_ref
+    ncl = cl.x.shape[0]
+    if ncl > 0:
+        for i in range(x.shape[0]):
+            c = clump[i]
+            if c < 0:
+                continue
+            cl.fx[c] += fx_[i]
+            cl.fy[c] += fy_[i]
+            cl.tq[c] += tq_[i] + (x[i] - cl.x[c]) * fy_[i] - (y[i] - cl.y[c]) * fx_[i]
+    e_external = ledger[E_EXTERNAL]
+    e_local = ledger[E_LOCAL]
+    for i in range(x.shape[0]):
+        if clump[i] >= 0:
+            fx_[i] = ex[i]
+            fy_[i] = ey[i]
+            tq_[i] = 0.0
+            continue
+        vxi = vx[i]
+        vyi = vy[i]
+        wi = w[i]
+        fx = fx_[i]
+        fy = fy_[i]
+        tq = tq_[i]
+        im = inv_m[i]
+        if im == 0.0:
+            # kick: a prescribed-motion disk does work -F·v on the system, and keeps its velocity
+            e_external -= (fx * vxi + fy * vyi + tq * wi) * dt
+        else:
+            # kick: external work, local damping, second half kick
+            e_external += (ex[i] * vxi + ey[i] * vyi) * dt
+            if alpha > 0.0:
+                fxd = _local_plain(fx, vxi, alpha)
+                fyd = _local_plain(fy, vyi, alpha)
+                tqd = _local_plain(tq, wi, alpha)
+                e_local += ((fx - fxd) * vxi + (fy - fyd) * vyi + (tq - tqd) * wi) * dt
+                fx = fxd
+                fy = fyd
+                tq = tqd
+            vxi = vxi + h * fx * im
+            vyi = vyi + h * fy * im
+            wi = wi + h * tq * inv_I[i]
+        # drift of the next step: first half kick with the same forces, move, reset forces
+        vxi = vxi + h * fx * im
+        vyi = vyi + h * fy * im
+        wi = wi + h * tq * inv_I[i]
+        vx[i] = vxi
+        vy[i] = vyi
+        w[i] = wi
+        xi = x[i] + dt * vxi
+        yi = y[i] + dt * vyi
+        x[i] = xi
+        y[i] = yi
+        th[i] += dt * wi
+        fx_[i] = ex[i]
+        fy_[i] = ey[i] - m[i] * g if im > 0.0 else ey[i]
+        tq_[i] = 0.0
+        dx = xi - x_ref[i]
+        dy = yi - y_ref[i]
+        if dx * dx + dy * dy > lim2:
+            far = True
+    ledger[E_EXTERNAL] = e_external
+    ledger[E_LOCAL] = e_local
+    if ncl > 0:
+        for c in range(ncl):
+            if alpha > 0.0:
+                fx = _local_plain(cl.fx[c], cl.vx[c], alpha)
+                fy = _local_plain(cl.fy[c], cl.vy[c], alpha)
+                tq = _local_plain(cl.tq[c], cl.w[c], alpha)
+                ledger[E_LOCAL] += ((cl.fx[c] - fx) * cl.vx[c] + (cl.fy[c] - fy) * cl.vy[c]
+                                    + (cl.tq[c] - tq) * cl.w[c]) * dt
+                cl.fx[c] = fx
+                cl.fy[c] = fy
+                cl.tq[c] = tq
+            cl.vx[c] += h * cl.fx[c] / cl.m[c]
+            cl.vy[c] += h * cl.fy[c] / cl.m[c]
+            cl.w[c] += h * cl.tq[c] / cl.I[c]
+            cl.vx[c] += h * cl.fx[c] / cl.m[c]
+            cl.vy[c] += h * cl.fy[c] / cl.m[c]
+            cl.w[c] += h * cl.tq[c] / cl.I[c]
+            cl.x[c] += dt * cl.vx[c]
+            cl.y[c] += dt * cl.vy[c]
+            cl.th[c] += dt * cl.w[c]
+            cl.fx[c] = 0.0
+            cl.fy[c] = -cl.m[c] * g
+            cl.tq[c] = 0.0
+        place_members_plain(d, cl)
+        if not far:
+            for i in range(x.shape[0]):
+                if clump[i] >= 0:
+                    dx = x[i] - x_ref[i]
+                    dy = y[i] - y_ref[i]
+                    if dx * dx + dy * dy > lim2:
+                        far = True
+                        break
+    return far

@@ -11,12 +11,14 @@ import pytest
 
 from embank_design.dem.kernels.bonds import bond_damping, bond_forces
 from embank_design.dem.kernels.contacts import disk_contacts, pair_constants
+from embank_design.dem.kernels.integrate import kick_drift_reset
 from embank_design.dem.kernels.neighbours import build
 from embank_design.dem.kernels.rolling import rolling_resistance
 from embank_design.dem.materials import Material
 from embank_design.dem.model import Model
 from embank_design.dem.state import DERIVED_BOND_FIELDS
-from tests.plain_kernels import bond_forces_plain, build_plain, disk_contacts_plain, rolling_resistance_plain
+from tests.plain_kernels import (bond_forces_plain, build_plain, disk_contacts_plain, kick_drift_reset_plain,
+                                 rolling_resistance_plain)
 
 
 def _copy(t):
@@ -170,4 +172,33 @@ def test_fast_neighbour_build_matches_its_plain_form_bitwise(seed):
             seen["overflow"] += 1
             seen["history given back"] += int(np.count_nonzero(given.fs))
         m.run(steps=25, chunk=25)
+    assert all(v > 0 for v in seen.values()), seen
+
+
+@pytest.mark.parametrize("alpha", [0.0, 0.7])
+def test_fast_kick_drift_matches_its_plain_form_bitwise(alpha):
+    """The merged kick-and-drift (member forces summed in the main pass, members placed and
+    tested for travel in one pass) gives bitwise the plain form's disks, clumps, ledger and
+    rebuild flag: the jostling packing with two clumps of soil disks and the grid row fixed,
+    with and without local damping, with a travel limit that some states pass and some do not."""
+    m = _model(0)
+    m.add_clump(np.arange(20, 26))
+    m.add_clump(np.arange(60, 64))
+    m.disks.inv_m[:4] = 0.0
+    m.disks.inv_I[:4] = 0.0
+    m._prepare()
+    seen = {"far": 0, "near": 0}
+    for it in range(30):
+        runs = []
+        for kernel in (kick_drift_reset, kick_drift_reset_plain):
+            d, cl, ledger = _copy(m.disks), _copy(m.clumps), m.ledger.copy()
+            far = kernel(d, cl, m.params[0], alpha, 9.81, 0.004 if it % 2 else 0.1, ledger)
+            runs.append((d, cl, ledger, far))
+        (da, ca, la, fa), (db, cb, lb, fb) = runs
+        assert fa == fb
+        assert all(_same(a, b) for a, b in zip(da, db))
+        assert all(_same(a, b) for a, b in zip(ca, cb))
+        assert _same(la, lb)
+        seen["far" if fa else "near"] += 1
+        m.run(steps=20, chunk=20)
     assert all(v > 0 for v in seen.values()), seen

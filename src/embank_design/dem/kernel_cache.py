@@ -68,6 +68,9 @@ SAME_NUMBERS_AS = {
     # session 7: and an overflowing build gives back the list it was given (no shipped case
     # overflows 12 slots: the default grid rebuilt from scratch gives the same 89 rows)
     "7c89429834c17c25": "65aeb69f0e73b831",
+    # session 7: and kick_drift_reset sums member forces in its main pass, places and tests the
+    # members in one pass (the default grid rebuilt from scratch: the same 89 rows)
+    "ac84fce70e82eb2c": "65aeb69f0e73b831",
 }
 
 

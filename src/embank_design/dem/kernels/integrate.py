@@ -105,11 +105,11 @@ def drift_reset(d, cl, dt, g, skin):
     return far
 
 
-@numba.njit(cache=True)
-def place_members(d, cl):
-    """Put clump members where their clump is, with the rigid-body velocity."""
-    if cl.x.shape[0] == 0:
-        return
+@numba.njit(cache=True, inline="always")
+def _place(d, cl, check, lim2):
+    """Put clump members where their clump is, with the rigid-body velocity; if `check`, return
+    True when a member is now more than sqrt(lim2) from where it was at the last rebuild."""
+    far = False
     # a clump's members are listed together: its cos and sin are taken once per run of members
     # (the same values, so the same numbers)
     c_last = -1
@@ -125,12 +125,28 @@ def place_members(d, cl):
             c_last = c
         ox = ct * d.bx[i] - st * d.by[i]
         oy = st * d.bx[i] + ct * d.by[i]
-        d.x[i] = cl.x[c] + ox
-        d.y[i] = cl.y[c] + oy
+        xi = cl.x[c] + ox
+        yi = cl.y[c] + oy
+        d.x[i] = xi
+        d.y[i] = yi
         d.vx[i] = cl.vx[c] - cl.w[c] * oy
         d.vy[i] = cl.vy[c] + cl.w[c] * ox
         d.th[i] = cl.th[c]
         d.w[i] = cl.w[c]
+        if check:
+            dx = xi - d.x_ref[i]
+            dy = yi - d.y_ref[i]
+            if dx * dx + dy * dy > lim2:
+                far = True
+    return far
+
+
+@numba.njit(cache=True)
+def place_members(d, cl):
+    """Put clump members where their clump is, with the rigid-body velocity."""
+    if cl.x.shape[0] == 0:
+        return
+    _place(d, cl, False, 0.0)
 
 
 @numba.njit(cache=True)
@@ -227,7 +243,9 @@ def kick_drift_reset(d, cl, dt, alpha, g, skin, ledger):
     """`kick` of this step followed by `drift_reset` of the next, in one pass over the free disks
     (one sweep of memory instead of two). The arithmetic is that of the two kernels in turn
     (full-step velocity, then the next half kick from it), so the numbers are the same; the
-    ledger terms are added in the same order. Returns `drift_reset`'s rebuild flag."""
+    ledger terms are added in the same order. Clump members' forces are summed onto their clump
+    in the same pass, and the members are placed and tested for travel in one more (instead of
+    three passes over every disk). Returns `drift_reset`'s rebuild flag."""
     h = 0.5 * dt
     lim2 = 0.25 * skin * skin
     far = False
@@ -235,18 +253,19 @@ def kick_drift_reset(d, cl, dt, alpha, g, skin, ledger):
     fx_, fy_, tq_, inv_m, inv_I, clump = d.fx, d.fy, d.tq, d.inv_m, d.inv_I, d.clump
     ex, ey, m, x_ref, y_ref = d.ex, d.ey, d.m, d.x_ref, d.y_ref
     ncl = cl.x.shape[0]
-    if ncl > 0:
-        for i in range(x.shape[0]):
-            c = clump[i]
-            if c < 0:
-                continue
-            cl.fx[c] += fx_[i]
-            cl.fy[c] += fy_[i]
-            cl.tq[c] += tq_[i] + (x[i] - cl.x[c]) * fy_[i] - (y[i] - cl.y[c]) * fx_[i]
+    cl_x, cl_y, cl_fx, cl_fy, cl_tq = cl.x, cl.y, cl.fx, cl.fy, cl.tq
     e_external = ledger[E_EXTERNAL]
     e_local = ledger[E_LOCAL]
     for i in range(x.shape[0]):
-        if clump[i] >= 0:
+        c = clump[i]
+        if c >= 0:
+            # a member: its force onto the clump (in index order, as a pass of its own would),
+            # about the clump's centre before the clump moves; then reset for the next step
+            fxi = fx_[i]
+            fyi = fy_[i]
+            cl_fx[c] += fxi
+            cl_fy[c] += fyi
+            cl_tq[c] += tq_[i] + (x[i] - cl_x[c]) * fyi - (y[i] - cl_y[c]) * fxi
             fx_[i] = ex[i]
             fy_[i] = ey[i]
             tq_[i] = 0.0
@@ -319,13 +338,6 @@ def kick_drift_reset(d, cl, dt, alpha, g, skin, ledger):
             cl.fx[c] = 0.0
             cl.fy[c] = -cl.m[c] * g
             cl.tq[c] = 0.0
-        place_members(d, cl)
-        if not far:
-            for i in range(x.shape[0]):
-                if clump[i] >= 0:
-                    dx = x[i] - x_ref[i]
-                    dy = y[i] - y_ref[i]
-                    if dx * dx + dy * dy > lim2:
-                        far = True
-                        break
+        if _place(d, cl, True, lim2):
+            far = True
     return far

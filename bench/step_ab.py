@@ -37,6 +37,24 @@ def old_package(commit: str, into: Path) -> None:
         (pkg / Path(name).name).write_text(src)
 
 
+def meano_state(at_s: float):
+    """The Meano seed-0 impact's model `at_s` seconds in, prepared, and a function that returns
+    fresh copies of `run_chunk`'s arguments but the step count (the same state every call)."""
+    from embank_design.config import CaseSpec  # noqa: PLC0415 (after the old package is on the path)
+    from embank_design.impact import runner  # noqa: PLC0415
+
+    m = runner.run_impact(CaseSpec(seed=0, max_time_s=at_s)).built.model
+    m._prepare()
+    base = (m.disks, m.clumps, m.walls, m.mats, m.bonds, m.nb, m.roll, m.side, m.params, m.ledger)
+
+    def fresh():
+        cp = lambda t: type(t)(*(x.copy() for x in t))  # noqa: E731
+        d, cl, w, mats, b, nb, roll, side, p, led = base
+        return cp(d), cp(cl), cp(w), mats, cp(b), cp(nb), cp(roll), cp(side), p.copy(), led.copy()
+
+    return m, fresh
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--old", required=True, help="git commit whose kernels are the 'old' side")
@@ -49,18 +67,9 @@ def main() -> None:
     sys.path.insert(0, tmp.name)
     from oldkernels import step as old_step  # noqa: PLC0415
 
-    from embank_design.config import CaseSpec  # noqa: PLC0415
     from embank_design.dem.kernels import step as new_step  # noqa: PLC0415
-    from embank_design.impact import runner  # noqa: PLC0415
 
-    m = runner.run_impact(CaseSpec(seed=0, max_time_s=a.at)).built.model
-    m._prepare()
-    base = (m.disks, m.clumps, m.walls, m.mats, m.bonds, m.nb, m.roll, m.side, m.params, m.ledger)
-
-    def fresh():
-        cp = lambda t: type(t)(*(x.copy() for x in t))  # noqa: E731
-        d, cl, w, mats, b, nb, roll, side, p, led = base
-        return cp(d), cp(cl), cp(w), mats, cp(b), cp(nb), cp(roll), cp(side), p.copy(), led.copy()
+    m, fresh = meano_state(a.at)
 
     sides = {"old": old_step.run_chunk, "new": new_step.run_chunk}
     for f in sides.values():

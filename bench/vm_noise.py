@@ -21,9 +21,8 @@ import time
 import numba
 import numpy as np
 
-from embank_design.config import CaseSpec
 from embank_design.dem.kernels import step
-from embank_design.impact import runner
+from step_ab import meano_state  # bench/ is the script's folder, so on the path
 
 
 @numba.njit(cache=True)
@@ -48,15 +47,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=90.0)
     a = ap.parse_args()
-    m = runner.run_impact(CaseSpec(seed=0, max_time_s=0.5)).built.model
-    m._prepare()
-    base = (m.disks, m.clumps, m.walls, m.mats, m.bonds, m.nb, m.roll, m.side, m.params, m.ledger)
-
-    def fresh():
-        cp = lambda t: type(t)(*(x.copy() for x in t))  # noqa: E731
-        d, cl, w, mats, b, nb, roll, side, p, led = base
-        return cp(d), cp(cl), cp(w), mats, cp(b), cp(nb), cp(roll), cp(side), p.copy(), led.copy()
-
+    _, fresh = meano_state(0.5)
     l2 = [np.ones(8_000) for _ in range(3)]
     l3 = [np.ones(250_000) for _ in range(3)]
     mem = [np.ones(4_000_000) for _ in range(3)]

@@ -71,6 +71,8 @@ SAME_NUMBERS_AS = {
     # session 7: and kick_drift_reset sums member forces in its main pass, places and tests the
     # members in one pass (the default grid rebuilt from scratch: the same 89 rows)
     "ac84fce70e82eb2c": "65aeb69f0e73b831",
+    # session 7 review: drift_reset places and tests its members with the same helper (_place)
+    "1dde8f889fa2cbf7": "65aeb69f0e73b831",
 }
 
 

@@ -92,16 +92,8 @@ def drift_reset(d, cl, dt, g, skin):
         cl.fx[c] = 0.0
         cl.fy[c] = -cl.m[c] * g
         cl.tq[c] = 0.0
-    if cl.x.shape[0] > 0:
-        place_members(d, cl)
-        if not far:
-            for i in range(x.shape[0]):
-                if clump[i] >= 0:
-                    dx = x[i] - x_ref[i]
-                    dy = y[i] - y_ref[i]
-                    if dx * dx + dy * dy > lim2:
-                        far = True
-                        break
+    if cl.x.shape[0] > 0 and _place(d, cl, True, lim2):
+        far = True
     return far
 
 

@@ -55,6 +55,10 @@ RECORD_COARSE_S = 2.0e-3
 # spread), ledger closure 0.30 % → 0.56 %; tiny test impact, seeds 0–3: closure 0.6–0.7 % →
 # 0.8–1.0 %. At 0.5 (2.1× the step) the tiny closure reached 1.4–2.0 %, at the 2 % bar of
 # DESIGN's energy check (Meano: 0.82 %): the closure grows about as dt^1.5 here.
+# Eight Meano seeds at 0.25 / 0.35 / 0.5 (bench/dt_study.py, bench/README.md session 8): the
+# downhill displacement moves by -0.012 ± 0.009 m from 0.35 to 0.25 and by -0.031 ± 0.010 m
+# (-9 %, paired by seed) to 0.5, the closure averages 0.43 / 0.68 / 1.08 %: 0.5 is not
+# converged, so the step stays at 0.35 although 0.5 would take 31 % of an impact's steps off.
 IMPACT_DT_SAFETY = 0.35
 IMPACT_DT_RULE = "contacts"
 

@@ -419,6 +419,12 @@ def campaign_run(
               for a in ("ru_utime", "ru_stime"))
     typer.echo(f"wall {(time.perf_counter() - t0) / 60:.1f} min, CPU {cpu / 60:.1f} min"
                + ("" if scheduler is None else " (this machine only; the cluster's CPU is not counted)"))
+    if report.ran:
+        from embank_design.campaign.timing import case_wall_times, timing_line
+
+        ran = set(report.ran)
+        typer.echo(timing_line(case_wall_times(r for r in store.rows().values() if r["case_id"] in ran),
+                               "cases run"))
     for cid, err in report.failed:
         typer.echo(f"failed: {cid}: {err}", err=True)
     if report.failed:

@@ -68,6 +68,7 @@ def test_run_then_status_on_tiny(tmp_path, monkeypatch):
                               "--case-function", f"{MODULE}:fast_fake"])
     assert res.exit_code == 0, res.output
     assert "4 cases, 1 skipped" in res.output and "ran 4, failed 0, already done 0" in res.output
+    assert "wall time per case (4 cases run, one core each)" in res.output  # DESIGN §11's figure
     df = pd.read_csv(tmp_path / "campaigns" / "tiny.csv")
     assert list(df.columns) == list(CAMPAIGN_COLUMNS) and len(df) == 4
     assert df["spec_hash"].is_unique and (df["resolution"] == "tiny").all()
@@ -77,6 +78,7 @@ def test_run_then_status_on_tiny(tmp_path, monkeypatch):
     st = json.loads(res.output)
     assert st["complete"] and st["n_done"] == 4 and not st["missing"]
     assert st["skipped"][0]["case_id"] == "cub-m2000-E9000-h3-default-R-s0-tiny"
+    assert st["case_wall_time_s"]["n"] == 4
 
     res = runner.invoke(app, ["campaign", "run", str(TINY), "--workers", "0",
                               "--case-function", f"{MODULE}:fast_fake"])

@@ -173,3 +173,14 @@ def test_rows_without_a_model_hash_are_stale(tmp_path, campaign):
     st = campaign_status(campaign, store)
     assert len(st.stale) == 5 and not st.done
     assert run_campaign(campaign, store, fake_case, workers=0).stale == 5
+
+
+def test_status_reports_the_wall_time_per_case(tmp_path, campaign):
+    from embank_design.campaign.status import status_dict, status_lines
+
+    store = ResultStore(tmp_path / "c.csv")
+    run_campaign(campaign, store, fake_case, workers=0)
+    st = campaign_status(campaign, store)
+    assert st.wall_times["n"] == len(campaign.cases) and st.wall_times["max_s"] == 0.0  # fake_case's 0 s
+    assert any(line.startswith("wall time per case (") for line in status_lines(st))
+    assert status_dict(st)["case_wall_time_s"]["over_target"] == 0

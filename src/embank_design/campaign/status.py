@@ -16,6 +16,7 @@ from embank_design import config
 from embank_design.campaign.grid import Campaign, PlannedCase, SkippedCase
 from embank_design.campaign.rows import current_model_hash
 from embank_design.campaign.store import ResultStore
+from embank_design.campaign.timing import case_wall_times, timing_line
 
 
 @dataclass(frozen=True)
@@ -29,6 +30,7 @@ class CampaignStatus:
     last_errors: dict              # case id -> last recorded error, for missing cases
     stale: tuple[str, ...] = ()    # case ids of rows of another model (or of none)
     model_hashes: tuple[str, ...] = ()  # the grid's current model hash(es)
+    wall_times: dict | None = None  # campaign.timing.case_wall_times of the done cases' rows
 
     @property
     def complete(self) -> bool:
@@ -60,7 +62,8 @@ def campaign_status(campaign: Campaign, store: ResultStore,
         extra_rows=tuple(r["case_id"] for r in extra.values()),
         last_errors={p.case_id: errors[p.spec_hash]["error"] for p in missing
                      if p.spec_hash in errors},
-        stale=stale, model_hashes=tuple(sorted(current)))
+        stale=stale, model_hashes=tuple(sorted(current)),
+        wall_times=case_wall_times(rows[p.spec_hash] for p in campaign.cases if fresh(p.spec_hash)))
 
 
 def status_lines(st: CampaignStatus, show_all: bool = True) -> list[str]:
@@ -68,6 +71,8 @@ def status_lines(st: CampaignStatus, show_all: bool = True) -> list[str]:
     n = len(st.done) + len(st.missing)
     lines = [f"campaign {st.name}: {len(st.done)}/{n} cases done, {len(st.missing)} missing, "
              f"{len(st.skipped)} skipped, {len(st.extra_rows)} extra rows ({st.csv_path})"]
+    if st.done:
+        lines.append(timing_line(st.wall_times, "cases done"))
     if st.stale:
         lines.append(f"{len(st.stale)} stale rows: computed with another model than the current "
                      f"one (model_hash {', '.join(st.model_hashes)}) or with none; not reused, "
@@ -97,4 +102,5 @@ def status_dict(st: CampaignStatus) -> dict:
         "skipped": [{"case_id": s.case_id, "reason": s.reason} for s in st.skipped],
         "extra_rows": list(st.extra_rows), "last_errors": st.last_errors,
         "n_stale": len(st.stale), "stale": list(st.stale), "model_hashes": list(st.model_hashes),
+        "case_wall_time_s": st.wall_times,
     }

@@ -2,7 +2,7 @@
 
     OMP_NUM_THREADS=1 NUMBA_NUM_THREADS=1 python bench/contact_floor.py [--disks 4k,16k,64k]
 
-On the LAMMPS-equivalent bench bed (settled, sorted along a Z-order curve as `run_bench` does),
+On the LAMMPS-equivalent bench bed (settled; `bench_model` sorts it along a Z-order curve),
 `disk_contacts` is timed against two stripped loops over the same neighbour list:
 
 - `scan`: the list walk and the touch test only (partner index, its position and radius, the
@@ -107,10 +107,8 @@ LOOPS = {"scan": _t_scan, "spring": _t_spring, "disk_contacts": _t_law}
 def floor(disks: str, reps: int, trials: int) -> dict:
     nx, ny = bench.bed_size(disks)
     bed = bench.settle(bench.lattice_bed(nx, ny, np.random.default_rng(4242)), 3000, 1000)
-    m = bench.bench_model(bed)
-    m.sort_spatially()
+    m = bench.bench_model(bed)  # sorted along a Z-order curve, as run_bench runs it
     m.run(200)
-    fx, fy = m.disks.fx.copy(), m.disks.fy.copy()
     args = (m.disks, m.nb, m.mats, m.bonds, m.dt, m.ledger.copy())
     listed = int(m.nb.n.sum())
     best = {}
@@ -122,8 +120,6 @@ def floor(disks: str, reps: int, trials: int) -> dict:
             t0 = time.process_time()
             loop(reps, *args)
             best[name] = min(best[name], (time.process_time() - t0) / reps)
-    m.disks.fx[:] = fx
-    m.disks.fy[:] = fy
     return {"disks": bed.n, "listed": listed, "touching": int(_scan(m.disks, m.nb)),
             **{k: v / listed * 1e9 for k, v in best.items()}}
 

@@ -37,6 +37,21 @@ def old_package(commit: str, into: Path) -> None:
         (pkg / Path(name).name).write_text(src)
 
 
+def run_args(m) -> tuple:
+    """`run_chunk`'s arguments of model `m` but the step count."""
+    return (m.disks, m.clumps, m.walls, m.mats, m.bonds, m.nb, m.roll, m.side, m.params, m.ledger)
+
+
+def fresh_copies(base: tuple):
+    """A function returning fresh copies of the `run_args` tuple `base` (the material tables,
+    which no kernel writes, are shared), so that every call starts from the same state."""
+    def fresh():
+        cp = lambda t: type(t)(*(x.copy() for x in t))  # noqa: E731
+        d, cl, w, mats, b, nb, roll, side, p, led = base
+        return cp(d), cp(cl), cp(w), mats, cp(b), cp(nb), cp(roll), cp(side), p.copy(), led.copy()
+    return fresh
+
+
 def meano_state(at_s: float):
     """The Meano seed-0 impact's model `at_s` seconds in, prepared, and a function that returns
     fresh copies of `run_chunk`'s arguments but the step count (the same state every call)."""
@@ -45,14 +60,7 @@ def meano_state(at_s: float):
 
     m = runner.run_impact(CaseSpec(seed=0, max_time_s=at_s)).built.model
     m._prepare()
-    base = (m.disks, m.clumps, m.walls, m.mats, m.bonds, m.nb, m.roll, m.side, m.params, m.ledger)
-
-    def fresh():
-        cp = lambda t: type(t)(*(x.copy() for x in t))  # noqa: E731
-        d, cl, w, mats, b, nb, roll, side, p, led = base
-        return cp(d), cp(cl), cp(w), mats, cp(b), cp(nb), cp(roll), cp(side), p.copy(), led.copy()
-
-    return m, fresh
+    return m, fresh_copies(run_args(m))
 
 
 def main() -> None:

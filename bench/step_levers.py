@@ -30,42 +30,30 @@ import numpy as np
 
 from embank_design.dem.kernels.step import run_chunk
 
-from step_ab import meano_state
-
-
-def _args_of(m):
-    return (m.disks, m.clumps, m.walls, m.mats, m.bonds, m.nb, m.roll, m.side, m.params, m.ledger)
-
-
-def _fresh_from(base):
-    def fresh():
-        cp = lambda t: type(t)(*(x.copy() for x in t))  # noqa: E731
-        d, cl, w, mats, b, nb, roll, side, p, led = base
-        return cp(d), cp(cl), cp(w), mats, cp(b), cp(nb), cp(roll), cp(side), p.copy(), led.copy()
-    return fresh
+from step_ab import fresh_copies, meano_state, run_args
 
 
 def variant(m, name: str):
     """A function returning fresh run_chunk arguments for variant `name` of model `m`."""
     if name == "base":
-        return _fresh_from(_args_of(m))
+        return fresh_copies(run_args(m))
     mv = copy.deepcopy(m)
     if name == "sort":
         mv.sort_spatially()
         mv._prepare()
-        return _fresh_from(_args_of(mv))
+        return fresh_copies(run_args(mv))
     if name.startswith("skin"):
         f = float(name[4:])
         mv._skin = f * m.skin_m
         mv._rebuild()  # the list at the new skin (rows grown if needed, history kept)
         mv._prepare()
-        return _fresh_from(_args_of(mv))
+        return fresh_copies(run_args(mv))
     if name.startswith("slots"):
         k = int(name[5:])
         mv._grow_neighbours(k_slots=k)  # rows longer than k are cut here and listed anew below
         mv._rebuild()
         mv._prepare()
-        return _fresh_from(_args_of(mv))
+        return fresh_copies(run_args(mv))
     raise ValueError(f"variant={name!r} is not one of base, skinF (F a number), sort, slotsK (K an integer)")
 
 

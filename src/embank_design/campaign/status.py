@@ -50,6 +50,7 @@ def campaign_status(campaign: Campaign, store: ResultStore,
     def fresh(h: str) -> bool:
         return h in rows and rows[h]["model_hash"] == model_of[h]
 
+    done = tuple(p for p in campaign.cases if fresh(p.spec_hash))
     missing = tuple(p for p in campaign.cases if not fresh(p.spec_hash))
     extra = {h: r for h, r in rows.items() if h not in model_of}
     stale = tuple([p.case_id for p in missing if p.spec_hash in rows]
@@ -57,13 +58,13 @@ def campaign_status(campaign: Campaign, store: ResultStore,
     errors = store.errors()
     return CampaignStatus(
         name=campaign.name, csv_path=str(store.path),
-        done=tuple(p for p in campaign.cases if fresh(p.spec_hash)), missing=missing,
+        done=done, missing=missing,
         skipped=campaign.skipped,
         extra_rows=tuple(r["case_id"] for r in extra.values()),
         last_errors={p.case_id: errors[p.spec_hash]["error"] for p in missing
                      if p.spec_hash in errors},
         stale=stale, model_hashes=tuple(sorted(current)),
-        wall_times=case_wall_times(rows[p.spec_hash] for p in campaign.cases if fresh(p.spec_hash)))
+        wall_times=case_wall_times(rows[p.spec_hash] for p in done))
 
 
 def status_lines(st: CampaignStatus, show_all: bool = True) -> list[str]:

@@ -1,0 +1,80 @@
+"""The step driver: runs a chunk of steps entirely inside numba (no Python per step).
+
+One step (velocity Verlet, LAMMPS `run` order): initial half kick and drift of spheres and
+bodies, walls moved; neighbour lists rebuilt where something moved more than skin/2; forces
+zeroed, then sphere–sphere, sphere–wall, body and bond forces, gravity and loads, local damping;
+final half kick. A rebuild that overflows the preallocated lists ends the chunk in the middle of
+a step (status MIDSTEP): the Model grows the arrays and calls `finish_step`.
+"""
+
+import numba
+
+from embank_design.dem3d.kernels.bonds import bond_forces
+from embank_design.dem3d.kernels.contacts import sphere_contacts, wall_contacts
+from embank_design.dem3d.kernels.integrate import (final_integrate, gravity_loads_damping,
+                                                   initial_integrate, zero_forces)
+from embank_design.dem3d.kernels.neighbours import OK, rebuild, rebuild_flags
+from embank_design.dem3d.kernels.rigid import (body_contacts, body_drift, body_kick,
+                                               body_zero_forces)
+
+# layout of the `params` array handed to the kernels
+P_DT, P_GX, P_GY, P_GZ, P_ALPHA, P_SKIN, P_REACH, P_ROT = range(8)
+N_PARAMS = 8
+DONE, MIDSTEP = 0, 1
+
+
+@numba.njit(cache=True)
+def forces(s, bd, walls, mats, bonds, nb, params, upd, ledger):
+    """All forces at the current positions and velocities. upd = 0: a setup evaluation that
+    leaves the contact histories and the ledger as they are (LAMMPS's setup). Returns bonds
+    broken."""
+    dt = params[P_DT]
+    rot = int(params[P_ROT])
+    zero_forces(s, walls)
+    body_zero_forces(bd, params[P_GX], params[P_GY], params[P_GZ])
+    sphere_contacts(s, nb, mats, dt, rot, upd, ledger)
+    wall_contacts(s, walls, nb, mats, dt, rot, upd, ledger)
+    if bd.x.shape[0] > 0:
+        body_contacts(s, bd, walls, nb, mats, dt, rot, ledger, upd)
+    nbroken = 0
+    if bonds.i.shape[0] > 0:
+        nbroken = bond_forces(s, bonds, dt, rot, ledger)
+    gravity_loads_damping(s, walls, params[P_GX], params[P_GY], params[P_GZ], params[P_ALPHA],
+                          dt, upd, ledger)
+    return nbroken
+
+
+@numba.njit(cache=True)
+def finish_step(s, bd, walls, mats, bonds, nb, params, ledger):
+    """Second half of a step: rebuild what moved, forces, final kick. Returns (status of the
+    rebuild (neighbours.OK or an overflow), bonds broken)."""
+    dt = params[P_DT]
+    flags = rebuild_flags(s, bd, walls, nb, 0.5 * params[P_SKIN])
+    if flags != 0:
+        res = rebuild(s, bd, walls, nb, flags, params[P_SKIN], params[P_REACH])
+        if res != OK:
+            return res, 0
+    nbroken = forces(s, bd, walls, mats, bonds, nb, params, 1, ledger)
+    final_integrate(s, dt)
+    if bd.x.shape[0] > 0:
+        body_kick(bd, 0.5 * dt)
+    return OK, nbroken
+
+
+@numba.njit(cache=True)
+def run_chunk(s, bd, walls, mats, bonds, nb, params, ledger, nsteps):
+    """Advance up to `nsteps` steps from valid forces. Returns (steps completed, status, bonds
+    broken, rebuild result): status MIDSTEP means step `steps completed` has drifted but its
+    lists overflowed; grow them and call `finish_step`."""
+    dt = params[P_DT]
+    nbroken = 0
+    for step in range(nsteps):
+        initial_integrate(s, walls, dt)
+        if bd.x.shape[0] > 0:
+            body_kick(bd, 0.5 * dt)
+            body_drift(bd, dt)
+        res, nb_step = finish_step(s, bd, walls, mats, bonds, nb, params, ledger)
+        if res != OK:
+            return step, MIDSTEP, nbroken, res
+        nbroken += nb_step
+    return nsteps, DONE, nbroken, OK

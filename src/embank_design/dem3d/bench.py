@@ -41,8 +41,8 @@ SKIN_M = 0.01
 GRAVITY = (0.0, 0.0, -9.81)
 SETTLE_STEPS, QUIET_STEPS = 15000, 2000
 KE_CHECK_STEPS = (1, 10, 100, 1000)
-# a settled bed lists 3.6–3.7 partners a sphere (half list), at most ~9
-BENCH_K_SLOTS = 12
+# a settled bed lists 3.6–3.7 partners a sphere (half list): the pair list's first size
+BENCH_K_SLOTS = 6
 
 
 @dataclass(frozen=True)
@@ -206,7 +206,7 @@ def run_bench(bed: Bed, steps: int) -> dict:
         "n_spheres": m.n_spheres, "steps": steps, "dt_s": m.dt, "loop_time_s": loop_s,
         "setup_time_s": setup_s, "particle_steps_per_s": m.n_spheres * steps / loop_s,
         "neighbour_rebuilds": m.n_rebuilds - rebuilds0,
-        "neighbours_per_sphere": float(m.nb.n.mean()),
+        "neighbours_per_sphere": float(m.nb.start[m.n_spheres]) / m.n_spheres,
         "kinetic_energy_J": m.kinetic_energy(),
         "contacts_per_sphere": contacts_per_sphere(m),
     }
@@ -216,8 +216,8 @@ def contacts_per_sphere(m: Model) -> float:
     """Mean number of touching partners (sphere–sphere, counted at both ends, plus walls), as
     LAMMPS's `compute contact/atom` averaged over the spheres."""
     s, nb = m.s, m.nb
-    i = np.repeat(np.arange(len(s.x)), nb.n)
-    j = nb.j[np.arange(nb.j.shape[1])[None, :] < nb.n[:, None]]
+    npairs = int(nb.start[len(s.x)])
+    i, j = nb.pi[:npairs], nb.pj[:npairs]
     d = np.sqrt((s.x[i] - s.x[j]) ** 2 + (s.y[i] - s.y[j]) ** 2 + (s.z[i] - s.z[j]) ** 2)
     pairs = int(np.count_nonzero(d < s.r[i] + s.r[j]))
     walls = 0

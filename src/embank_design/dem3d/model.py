@@ -24,6 +24,7 @@ from embank_design.config import check_range
 from embank_design.dem3d import state as st
 from embank_design.dem3d.kernels import neighbours as knb
 from embank_design.dem3d.kernels.bonds import bond_elastic_energy
+from embank_design.dem3d.kernels.contacts import pair_constants
 from embank_design.dem3d.kernels.energy import (contact_elastic_energy, max_unbalanced_force,
                                                 sphere_energies)
 from embank_design.dem3d.kernels.rigid import body_contact_elastic_energy, body_energies
@@ -65,7 +66,7 @@ class Model:
 
     gravity : acceleration vector [m/s²] (default −y: y is up in the embankment's frame)
     skin_m : Verlet skin [m]; None: 0.2 × the mean sphere radius at the first run
-    k_slots : neighbour slots per sphere to start with (grown when a row overflows)
+    k_slots : listed pairs per sphere to size the pair list with (grown when it overflows)
     rot_mode : shear-history rotation, "rescale" (rigid rotation) or "project" (LAMMPS 2021)
     """
 
@@ -268,13 +269,15 @@ class Model:
     def _new_neighbours(self, k: int, wall_cap: int, body_cap: int) -> st.Neighbours:
         n = len(self.s.x)
         nw, nbd = len(self.walls.px), len(self.bodies.x)
-        f2 = lambda: np.zeros((n, k))  # noqa: E731
+        cap = max(64, k * n)  # pair capacity
+        f = lambda: np.zeros(cap)  # noqa: E731
+        i32 = lambda: np.zeros(cap, dtype=np.int32)  # noqa: E731
         n_cell = max(8, 4 * n)
         return st.Neighbours(
-            j=np.zeros((n, k), dtype=np.int32), n=np.zeros(n, dtype=np.int32),
-            sx=f2(), sy=f2(), sz=f2(), mx=f2(), my=f2(), mz=f2(),
-            j_old=np.zeros((n, k), dtype=np.int32), n_old=np.zeros(n, dtype=np.int32),
-            sx_old=f2(), sy_old=f2(), sz_old=f2(), mx_old=f2(), my_old=f2(), mz_old=f2(),
+            pi=i32(), pj=i32(), start=np.zeros(n + 1, dtype=np.int64),
+            sx=f(), sy=f(), sz=f(), mx=f(), my=f(), mz=f(), cn=f(), ct=f(),
+            pj_old=i32(), start_old=np.zeros(n + 1, dtype=np.int64),
+            sx_old=f(), sy_old=f(), sz_old=f(), mx_old=f(), my_old=f(), mz_old=f(),
             cell_of=np.zeros(n, dtype=np.int64), order=np.zeros(n, dtype=np.int32),
             cell_start=np.zeros(n_cell + 1, dtype=np.int64), info=np.zeros(8, dtype=np.int64),
             wall_i=np.zeros(wall_cap, dtype=np.int32), wall_start=np.zeros(nw + 1, dtype=np.int64),
@@ -286,16 +289,16 @@ class Model:
     def _grow(self, result: int) -> None:
         """Grow the list that overflowed, keeping every history."""
         old = self.nb
-        k = old.j.shape[1]
         if result == knb.PAIR_OVERFLOW:
-            new = self._new_neighbours(2 * k, len(old.wall_i), len(old.body_i))
-            for f in ("j", "sx", "sy", "sz", "mx", "my", "mz"):
-                getattr(new, f)[:, :k] = getattr(old, f)
-            new.n[:] = old.n
-            for f in ("ws", "bs", "bw", "wall_i", "wall_start", "wall_ref", "body_i",
+            n = max(len(self.s.x), 1)
+            self._k = max(2 * self._k, int(math.ceil(1.5 * old.info[1] / n)))
+            new = self._new_neighbours(self._k, len(old.wall_i), len(old.body_i))
+            p = len(old.pj)
+            for f in ("pi", "pj", "sx", "sy", "sz", "mx", "my", "mz", "cn", "ct"):
+                getattr(new, f)[:p] = getattr(old, f)
+            for f in ("start", "ws", "bs", "bw", "wall_i", "wall_start", "wall_ref", "body_i",
                       "body_start", "body_ref", "info"):
                 getattr(new, f)[...] = getattr(old, f)
-            self._k = 2 * k
         elif result == knb.WALL_OVERFLOW:
             new = old._replace(wall_i=np.zeros(2 * int(old.info[5]) + 16, dtype=np.int32))
         else:
@@ -309,6 +312,7 @@ class Model:
                               knb.REBUILD_SPHERES | knb.REBUILD_WALLS | knb.REBUILD_BODIES,
                               self.skin_m, self.reach_m)
             if res == knb.OK:
+                pair_constants(self.s, self.nb, self.mats)
                 return
             self._grow(res)
 
@@ -331,6 +335,7 @@ class Model:
         """Forces at the current state without touching the histories (a setup evaluation)."""
         self._prepare()
         self._set_params()
+        pair_constants(self.s, self.nb, self.mats)
         forces(self.s, self.bodies, self.walls, self.mats, self.bonds, self.nb, self.params, 0,
                self.ledger)
         self._forces_valid = True

@@ -176,20 +176,23 @@ class Bonds(NamedTuple):
 
 
 class Neighbours(NamedTuple):
-    """Verlet half list (j > i) with contact history in fixed slots per sphere, cell-list work
-    arrays, and the spheres that may touch each wall and each body before the next rebuild;
-    preallocated, so that a step allocates nothing."""
+    """Verlet half list (j > i) as one flat list of pairs in rows by sphere (CSR: sphere i's
+    pairs are start[i]:start[i + 1]) with the contact history and constants per pair, cell-list work arrays, and the spheres that may touch each wall and each body
+    before the next rebuild; preallocated, so that a step allocates nothing."""
 
-    j: np.ndarray        # [N, K] partner (int32)
-    n: np.ndarray        # [N] slots used (int32)
-    sx: np.ndarray       # [N, K] shear displacement history [m]
+    pi: np.ndarray       # [P] first sphere of each pair (int32)
+    pj: np.ndarray       # [P] partner, pj > pi (int32)
+    start: np.ndarray    # [N + 1] row starts (int64); start[N] = pairs listed
+    sx: np.ndarray       # [P] shear displacement history [m]
     sy: np.ndarray
     sz: np.ndarray
-    mx: np.ndarray       # [N, K] rolling moment on i [N·m]
+    mx: np.ndarray       # [P] rolling moment on pi [N·m]
     my: np.ndarray
     mz: np.ndarray
-    j_old: np.ndarray    # copies that carry the history through a rebuild
-    n_old: np.ndarray
+    cn: np.ndarray       # [P] normal dashpot m_eff·gamma_n [kg/s] (contacts.pair_constants)
+    ct: np.ndarray       # [P] tangential dashpot m_eff·gamma_t [kg/s]
+    pj_old: np.ndarray   # copies that carry the history through a rebuild
+    start_old: np.ndarray
     sx_old: np.ndarray
     sy_old: np.ndarray
     sz_old: np.ndarray

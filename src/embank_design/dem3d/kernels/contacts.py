@@ -17,8 +17,10 @@ plane is, by `rot_mode`, the projection of LAMMPS's 2021 version (drops the norm
 the magnitude shrinks by cos θ for a turn θ of the normal in one step) or projection and
 rescaling to the former magnitude (a rigid rotation; the default for embankments).
 
-Ledger: friction = |F_cap|·|slip| booked when the history is scaled back; viscous = the dashpot
-forces' power × dt; a contact that opens with a stored shear spring releases 0.5·kt·|s|².
+Ledger: viscous = the dashpots' power × dt while sticking; while sliding, the capped tangential
+force's work on the relative motion less the change of the shear spring's energy ½kt|s|² is
+friction (the dashpot then belongs to the capped force); a contact that opens with a stored
+shear spring releases 0.5·kt·|s|².
 
 References
 ----------
@@ -74,6 +76,9 @@ def hooke_history(dx, dy, dz, rsq, radsum, vrx, vry, vrz, wrx, wry, wrz, m_eff, 
     vtr1 = vt1 - (dz * wr2 - dy * wr3)
     vtr2 = vt2 - (dx * wr3 - dz * wr1)
     vtr3 = vt3 - (dy * wr1 - dx * wr2)
+    h1 = s1
+    h2 = s2
+    h3 = s3
     if upd:
         s1 += vtr1 * dt
         s2 += vtr2 * dt
@@ -104,18 +109,17 @@ def hooke_history(dx, dy, dz, rsq, radsum, vrx, vry, vrz, wrx, wry, wrz, m_eff, 
         if shrmag != 0.0:
             ratio = fn / fs
             a = mg / kt
-            n1 = ratio * (s1 + a * vtr1) - a * vtr1
-            n2 = ratio * (s2 + a * vtr2) - a * vtr2
-            n3 = ratio * (s3 + a * vtr3) - a * vtr3
-            ds1 = s1 - n1
-            ds2 = s2 - n2
-            ds3 = s3 - n3
-            e_fric = fn * math.sqrt(ds1 * ds1 + ds2 * ds2 + ds3 * ds3)
-            e_visc = (damp * vnnr + ratio * mg * vtrsq) * dt
-            s1, s2, s3 = n1, n2, n3
+            s1 = ratio * (s1 + a * vtr1) - a * vtr1
+            s2 = ratio * (s2 + a * vtr2) - a * vtr2
+            s3 = ratio * (s3 + a * vtr3) - a * vtr3
             fs1 *= ratio
             fs2 *= ratio
             fs3 *= ratio
+            # sliding: the capped force's work on the sliding less what its spring stored
+            # is dissipated by friction (the dashpot is part of the capped force)
+            e_fric = -(fs1 * vtr1 + fs2 * vtr2 + fs3 * vtr3) * dt \
+                - 0.5 * kt * ((s1 * s1 + s2 * s2 + s3 * s3) - (h1 * h1 + h2 * h2 + h3 * h3))
+            e_visc = damp * vnnr * dt
         else:
             fs1 = 0.0
             fs2 = 0.0
@@ -153,17 +157,41 @@ def _meff(mi, mj, inv_mi, inv_mj):
     return mi * mj / (mi + mj)
 
 
+@numba.njit(cache=True, error_model="numpy")
+def pair_constants(s, nb, mats):
+    """Fill each listed pair's dashpots: cn = m_eff·gamma_n, ct = m_eff·gamma_t [kg/s], gamma
+    from the pair table (rate form, or 2β·sqrt(k/m_eff)); m_eff = m_i m_j/(m_i + m_j), or the
+    free sphere's mass against a fixed one (LAMMPS's freeze rule). They depend on masses and
+    materials only, which no kernel changes: call after each rebuild and at each chunk's start."""
+    m, inv_m, mat = s.m, s.inv_m, s.mat
+    for i in range(m.shape[0]):
+        ai = mat[i]
+        for p in range(nb.start[i], nb.start[i + 1]):
+            j = nb.pj[p]
+            aj = mat[j]
+            meff = _meff(m[i], m[j], inv_m[i], inv_m[j])
+            gn = damping_rate(mats.beta_n[ai, aj], mats.gamma_n[ai, aj], mats.kn[ai, aj], meff)
+            gt = damping_rate(mats.beta_t[ai, aj], mats.gamma_t[ai, aj], mats.kt[ai, aj], meff)
+            nb.cn[p] = meff * gn
+            nb.ct[p] = meff * gt
+
+
+# The pair kernel: sphere by sphere over the flat pair list, the law with rolling resistance and
+# adhesion. (A flat, branch-free variant of it, compiled as a prange loop so that LLVM vectorises
+# it, ran 1.35 ms a call against this one's 1.0 ms on the 8k bench bed: not kept; bench/README.)
 # Speed notes: arrays are taken out of the NamedTuples once; sphere i's values and the ledger
 # sums live in locals (numba cannot prove the arrays do not alias, so it would reload them after
 # each store); indices read from arrays are cast to unsigned (no negative-index wraparound).
 @numba.njit(cache=True, error_model="numpy")
 def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
     """Add the sphere–sphere contact forces and torques of every listed pair (law above),
-    rolling resistance where mu_r > 0 and re-forming adhesion where coh_f > 0."""
+    rolling resistance where mu_r > 0 and re-forming adhesion where coh_f > 0; the dashpots
+    are the pair constants nb.cn, nb.ct (pair_constants)."""
     x, y, z, r, m, inv_m, mat = s.x, s.y, s.z, s.r, s.m, s.inv_m, s.mat
     vx, vy, vz, wx, wy, wz = s.vx, s.vy, s.vz, s.wx, s.wy, s.wz
     fx_, fy_, fz_, tx_, ty_, tz_ = s.fx, s.fy, s.fz, s.tx, s.ty, s.tz
-    nb_j, nb_n, hsx, hsy, hsz = nb.j, nb.n, nb.sx, nb.sy, nb.sz
+    pj_, start, hsx, hsy, hsz = nb.pj, nb.start, nb.sx, nb.sy, nb.sz
+    ncn, nct = nb.cn, nb.ct
     hmx, hmy, hmz = nb.mx, nb.my, nb.mz
     t_kn, t_kt, t_mu, t_bn, t_bt = mats.kn, mats.kt, mats.mu, mats.beta_n, mats.beta_t
     t_gn, t_gt, t_mur, t_br = mats.gamma_n, mats.gamma_t, mats.mu_r, mats.beta_r
@@ -173,8 +201,9 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
     e_loss = ledger[E_CONTACT_LOSS]
     e_roll = ledger[E_ROLLING]
     for i in range(x.shape[0]):
-        ni = nb_n[i]
-        if ni == 0:
+        p0 = start[i]
+        p1 = start[i + 1]
+        if p0 == p1:
             continue
         xi, yi, zi, ri, mi, inv_mi = x[i], y[i], z[i], r[i], m[i], inv_m[i]
         vxi, vyi, vzi = vx[i], vy[i], vz[i]
@@ -182,8 +211,8 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
         ai = numba.uint32(mat[i])
         fxi, fyi, fzi = fx_[i], fy_[i], fz_[i]
         txi, tyi, tzi = tx_[i], ty_[i], tz_[i]
-        for k in range(ni):
-            j = numba.uint32(nb_j[i, k])
+        for k in range(p0, p1):
+            j = numba.uint32(pj_[k])
             aj = numba.uint32(mat[j])
             dx = xi - x[j]
             dy = yi - y[j]
@@ -193,19 +222,19 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
             radsum = ri + rj
             cf = t_cf[ai, aj]
             if rsq >= radsum * radsum:
-                s1, s2, s3 = hsx[i, k], hsy[i, k], hsz[i, k]
+                s1, s2, s3 = hsx[k], hsy[k], hsz[k]
                 if s1 != 0.0 or s2 != 0.0 or s3 != 0.0:
                     e_loss += 0.5 * t_kt[ai, aj] * (s1 * s1 + s2 * s2 + s3 * s3)
-                    hsx[i, k] = 0.0
-                    hsy[i, k] = 0.0
-                    hsz[i, k] = 0.0
-                m1, m2, m3 = hmx[i, k], hmy[i, k], hmz[i, k]
+                    hsx[k] = 0.0
+                    hsy[k] = 0.0
+                    hsz[k] = 0.0
+                m1, m2, m3 = hmx[k], hmy[k], hmz[k]
                 if m1 != 0.0 or m2 != 0.0 or m3 != 0.0:
                     kr, rstar, cr = rolling_constants(t_kt[ai, aj], ri, rj, 0.0, 0.0, 0.0, 0.0, 0.0)
                     e_loss += 0.5 * (m1 * m1 + m2 * m2 + m3 * m3) / kr
-                    hmx[i, k] = 0.0
-                    hmy[i, k] = 0.0
-                    hmz[i, k] = 0.0
+                    hmx[k] = 0.0
+                    hmy[k] = 0.0
+                    hmz[k] = 0.0
                 if cf > 0.0:
                     dist = math.sqrt(rsq)
                     fa = adhesion_force(dist - radsum, cf, t_cg[ai, aj]) / dist
@@ -218,19 +247,16 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
                         fz_[j] += fa * dz
                 continue
             mj = m[j]
-            meff = _meff(mi, mj, inv_mi, inv_m[j])
             kn = t_kn[ai, aj]
             kt = t_kt[ai, aj]
-            gn = damping_rate(t_bn[ai, aj], t_gn[ai, aj], kn, meff)
-            gt = damping_rate(t_bt[ai, aj], t_gt[ai, aj], kt, meff)
             fx, fy, fz, to1, to2, to3, s1, s2, s3, ef, ev, fnm = hooke_history(
                 dx, dy, dz, rsq, radsum, vxi - vx[j], vyi - vy[j], vzi - vz[j],
                 ri * wxi + rj * wx[j], ri * wyi + rj * wy[j], ri * wzi + rj * wz[j],
-                meff, kn, kt, gn, gt, t_mu[ai, aj], hsx[i, k], hsy[i, k], hsz[i, k],
+                1.0, kn, kt, ncn[k], nct[k], t_mu[ai, aj], hsx[k], hsy[k], hsz[k],
                 rot_mode, upd, dt)
-            hsx[i, k] = s1
-            hsy[i, k] = s2
-            hsz[i, k] = s3
+            hsx[k] = s1
+            hsy[k] = s2
+            hsz[k] = s3
             e_fric += ef
             e_visc += ev
             if cf > 0.0:
@@ -257,11 +283,11 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
                 rinv = 1.0 / math.sqrt(rsq)
                 mo1, mo2, mo3, m1, m2, m3, ep, evr = rolling_moment(
                     dx * rinv, dy * rinv, dz * rinv, wxi - wx[j], wyi - wy[j], wzi - wz[j],
-                    hmx[i, k], hmy[i, k], hmz[i, k], kr, mur * rstar * fnm, cr, dt)
+                    hmx[k], hmy[k], hmz[k], kr, mur * rstar * fnm, cr, dt)
                 if upd:
-                    hmx[i, k] = m1
-                    hmy[i, k] = m2
-                    hmz[i, k] = m3
+                    hmx[k] = m1
+                    hmy[k] = m2
+                    hmz[k] = m3
                     e_roll += ep
                     e_visc += evr
                 txi += mo1

@@ -48,8 +48,8 @@ def contact_elastic_energy(s, walls, nb, mats):
     x, y, z, r, mat = s.x, s.y, s.z, s.r, s.mat
     for i in range(x.shape[0]):
         ai = mat[i]
-        for k in range(nb.n[i]):
-            j = nb.j[i, k]
+        for k in range(nb.start[i], nb.start[i + 1]):
+            j = nb.pj[k]
             aj = mat[j]
             dist = math.sqrt((x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2 + (z[i] - z[j]) ** 2)
             radsum = r[i] + r[j]
@@ -59,8 +59,8 @@ def contact_elastic_energy(s, walls, nb, mats):
                 continue
             kt = mats.kt[ai, aj]
             e += 0.5 * mats.kn[ai, aj] * (radsum - dist) ** 2
-            e += 0.5 * kt * (nb.sx[i, k] ** 2 + nb.sy[i, k] ** 2 + nb.sz[i, k] ** 2)
-            msq = nb.mx[i, k] ** 2 + nb.my[i, k] ** 2 + nb.mz[i, k] ** 2
+            e += 0.5 * kt * (nb.sx[k] ** 2 + nb.sy[k] ** 2 + nb.sz[k] ** 2)
+            msq = nb.mx[k] ** 2 + nb.my[k] ** 2 + nb.mz[k] ** 2
             if msq > 0.0:
                 kr, rstar, cr = rolling_constants(kt, r[i], r[j], 0.0, 0.0, 0.0, 0.0, 0.0)
                 e += 0.5 * msq / kr

@@ -14,7 +14,8 @@ travel since the last full rebuild, each below skin/2 + skin/2).
 
 Nothing here allocates: the arrays of state.Neighbours are sized by the Model, and a build
 that overflows them restores the list it was given and reports the overflow, so that the Model
-grows them and builds again without losing history.
+grows them and builds again without losing history. The list is flat (CSR rows by sphere), so
+that the pair kernel runs one loop over all pairs (kernels/contacts.py).
 """
 
 import math
@@ -132,59 +133,63 @@ def _sort_into_cells(s, nb, ncx, ncy, ncz, edge):
         cs[c + 1] = p + 1
 
 
-@numba.njit(cache=True)
-def _save_old(nb):
-    n = nb.n.shape[0]
-    for i in range(n):
-        ni = nb.n[i]
-        nb.n_old[i] = ni
-        for k in range(ni):
-            nb.j_old[i, k] = nb.j[i, k]
-            nb.sx_old[i, k] = nb.sx[i, k]
-            nb.sy_old[i, k] = nb.sy[i, k]
-            nb.sz_old[i, k] = nb.sz[i, k]
-            nb.mx_old[i, k] = nb.mx[i, k]
-            nb.my_old[i, k] = nb.my[i, k]
-            nb.mz_old[i, k] = nb.mz[i, k]
+_HISTORY = ("sx", "sy", "sz", "mx", "my", "mz")
 
 
 @numba.njit(cache=True)
-def _restore_old(nb):
-    n = nb.n.shape[0]
+def _save_old(nb, n):
+    total = nb.start[n]
+    for i in range(n + 1):
+        nb.start_old[i] = nb.start[i]
+    for p in range(total):
+        nb.pj_old[p] = nb.pj[p]
+        nb.sx_old[p] = nb.sx[p]
+        nb.sy_old[p] = nb.sy[p]
+        nb.sz_old[p] = nb.sz[p]
+        nb.mx_old[p] = nb.mx[p]
+        nb.my_old[p] = nb.my[p]
+        nb.mz_old[p] = nb.mz[p]
+
+
+@numba.njit(cache=True)
+def _restore_old(nb, n):
+    for i in range(n + 1):
+        nb.start[i] = nb.start_old[i]
     for i in range(n):
-        ni = nb.n_old[i]
-        nb.n[i] = ni
-        for k in range(ni):
-            nb.j[i, k] = nb.j_old[i, k]
-            nb.sx[i, k] = nb.sx_old[i, k]
-            nb.sy[i, k] = nb.sy_old[i, k]
-            nb.sz[i, k] = nb.sz_old[i, k]
-            nb.mx[i, k] = nb.mx_old[i, k]
-            nb.my[i, k] = nb.my_old[i, k]
-            nb.mz[i, k] = nb.mz_old[i, k]
+        for p in range(nb.start[i], nb.start[i + 1]):
+            nb.pi[p] = i
+    for p in range(nb.start[n]):
+        nb.pj[p] = nb.pj_old[p]
+        nb.sx[p] = nb.sx_old[p]
+        nb.sy[p] = nb.sy_old[p]
+        nb.sz[p] = nb.sz_old[p]
+        nb.mx[p] = nb.mx_old[p]
+        nb.my[p] = nb.my_old[p]
+        nb.mz[p] = nb.mz_old[p]
 
 
 @numba.njit(cache=True)
 def build_pairs(s, nb, reach):
-    """Rebuild the half list; returns OK or PAIR_OVERFLOW (the old list is then restored)."""
+    """Rebuild the half list; returns OK or PAIR_OVERFLOW (the old list is then restored and
+    info[1] holds the pairs needed)."""
     x, y, z, r = s.x, s.y, s.z, s.r
     n = x.shape[0]
     if n == 0:
         return OK
-    _save_old(nb)
+    _save_old(nb, n)
     ncx, ncy, ncz, edge = _cell_grid(s, nb, reach)
     _sort_into_cells(s, nb, ncx, ncy, ncz, edge)
-    K = nb.j.shape[1]
+    cap = nb.pj.shape[0]
     cs, order, cell_of = nb.cell_start, nb.order, nb.cell_of
-    nb_j, nb_n = nb.j, nb.n
-    overflow = False
+    pi_, pj_, start = nb.pi, nb.pj, nb.start
+    cnt = 0
     for i in range(n):
+        start[i] = cnt
         xi, yi, zi, ri = x[i], y[i], z[i], r[i]
         c = cell_of[i]
         cx = c % ncx
         cy = (c // ncx) % ncy
         cz = c // (ncx * ncy)
-        cnt = 0
         for gz in range(max(cz - 1, 0), min(cz + 2, ncz)):
             for gy in range(max(cy - 1, 0), min(cy + 2, ncy)):
                 base = (gz * ncy + gy) * ncx
@@ -197,33 +202,33 @@ def build_pairs(s, nb, reach):
                     dz = z[j] - zi
                     cut = ri + r[j] + reach
                     if dx * dx + dy * dy + dz * dz < cut * cut:
-                        if cnt < K:
-                            nb_j[i, cnt] = j
+                        if cnt < cap:
+                            pi_[cnt] = i
+                            pj_[cnt] = j
                         cnt += 1
-        if cnt > K:
-            overflow = True
-        nb_n[i] = min(cnt, K)
-    if overflow:
-        nb.info[1] = 1
-        _restore_old(nb)
+    start[n] = cnt
+    if cnt > cap:
+        nb.info[1] = cnt
+        _restore_old(nb, n)
         return PAIR_OVERFLOW
-    # carry the history of pairs listed before (rows hold partners in cell order, both times)
+    # carry the history of pairs listed before
     for i in range(n):
-        no = nb.n_old[i]
-        for k in range(nb_n[i]):
-            j = nb_j[i, k]
+        a0 = nb.start_old[i]
+        a1 = nb.start_old[i + 1]
+        for p in range(start[i], start[i + 1]):
+            j = pj_[p]
             sx = sy = sz = mx = my = mz = 0.0
-            for q in range(no):
-                if nb.j_old[i, q] == j:
-                    sx, sy, sz = nb.sx_old[i, q], nb.sy_old[i, q], nb.sz_old[i, q]
-                    mx, my, mz = nb.mx_old[i, q], nb.my_old[i, q], nb.mz_old[i, q]
+            for q in range(a0, a1):
+                if nb.pj_old[q] == j:
+                    sx, sy, sz = nb.sx_old[q], nb.sy_old[q], nb.sz_old[q]
+                    mx, my, mz = nb.mx_old[q], nb.my_old[q], nb.mz_old[q]
                     break
-            nb.sx[i, k] = sx
-            nb.sy[i, k] = sy
-            nb.sz[i, k] = sz
-            nb.mx[i, k] = mx
-            nb.my[i, k] = my
-            nb.mz[i, k] = mz
+            nb.sx[p] = sx
+            nb.sy[p] = sy
+            nb.sz[p] = sz
+            nb.mx[p] = mx
+            nb.my[p] = my
+            nb.mz[p] = mz
     for i in range(n):
         s.x_ref[i] = x[i]
         s.y_ref[i] = y[i]

@@ -10,10 +10,10 @@ a step (status MIDSTEP): the Model grows the arrays and calls `finish_step`.
 import numba
 
 from embank_design.dem3d.kernels.bonds import bond_forces
-from embank_design.dem3d.kernels.contacts import sphere_contacts, wall_contacts
+from embank_design.dem3d.kernels.contacts import pair_constants, sphere_contacts, wall_contacts
 from embank_design.dem3d.kernels.integrate import (final_integrate, gravity_loads_damping,
                                                    initial_integrate, zero_forces)
-from embank_design.dem3d.kernels.neighbours import OK, rebuild, rebuild_flags
+from embank_design.dem3d.kernels.neighbours import OK, REBUILD_SPHERES, rebuild, rebuild_flags
 from embank_design.dem3d.kernels.rigid import (body_contacts, body_drift, body_kick,
                                                body_zero_forces)
 
@@ -38,7 +38,7 @@ def forces(s, bd, walls, mats, bonds, nb, params, upd, ledger):
         body_contacts(s, bd, walls, nb, mats, dt, rot, ledger, upd)
     nbroken = 0
     if bonds.i.shape[0] > 0:
-        nbroken = bond_forces(s, bonds, dt, rot, ledger)
+        nbroken = bond_forces(s, bonds, dt if upd else 0.0, rot, ledger)
     gravity_loads_damping(s, walls, params[P_GX], params[P_GY], params[P_GZ], params[P_ALPHA],
                           dt, upd, ledger)
     return nbroken
@@ -54,6 +54,8 @@ def finish_step(s, bd, walls, mats, bonds, nb, params, ledger):
         res = rebuild(s, bd, walls, nb, flags, params[P_SKIN], params[P_REACH])
         if res != OK:
             return res, 0
+        if flags & REBUILD_SPHERES:
+            pair_constants(s, nb, mats)
     nbroken = forces(s, bd, walls, mats, bonds, nb, params, 1, ledger)
     final_integrate(s, dt)
     if bd.x.shape[0] > 0:
@@ -68,6 +70,7 @@ def run_chunk(s, bd, walls, mats, bonds, nb, params, ledger, nsteps):
     lists overflowed; grow them and call `finish_step`."""
     dt = params[P_DT]
     nbroken = 0
+    pair_constants(s, nb, mats)  # masses or materials may have changed between chunks
     for step in range(nsteps):
         initial_integrate(s, walls, dt)
         if bd.x.shape[0] > 0:

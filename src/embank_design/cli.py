@@ -48,11 +48,18 @@ def bench_command(
         help="Steps after which kinetic energy is reported, comma-separated ('' = no check)")] = "1,10,100,1000",
     settle_damped: Annotated[int, typer.Option(min=0, help="Damped settling steps (4e-4 s) of a built bed")] = 6000,
     settle_free: Annotated[int, typer.Option(min=0, help="Undamped settling steps (2e-4 s) of a built bed")] = 4000,
+    dim: Annotated[int, typer.Option(min=2, max=3, help="2: the disk bed (run_bench.py); 3: the sphere bed (run_bench3d.py)")] = 2,
+    spheres: Annotated[str, typer.Option(help="3D bed size: 8k, 16k, 32k, 128k or NXxNYxNZ")] = "8k",
+    data: Annotated[Optional[str], typer.Option(
+        help="3D: start from this LAMMPS .data twin of the settled bed (default: run_bench3d.py's, if there)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object")] = False,
 ) -> None:
     """Single-thread solver throughput on the LAMMPS anchor bed (particle-steps per second)."""
     import json
 
+    if dim == 3:
+        bench3d_command(spheres, steps, seed, data, check_steps, as_json)
+        return
     from embank_design.dem.bench import bed_size, run_bench
 
     try:
@@ -78,6 +85,46 @@ def bench_command(
     for s, v in res.get("ke_check", {}).items():
         typer.echo(f"  KE after {s:>5s} steps: translation {v['ke_translation_J']:.6g} J/m, "
                    f"rotation {v['ke_rotation_J']:.6g} J/m")
+    typer.echo(f"particle_steps_per_s={res['particle_steps_per_s']:.6g}")
+
+
+def bench3d_command(spheres: str, steps: int, seed: int, data: str | None, check_steps: str,
+                    as_json: bool) -> None:
+    """`bench --dim 3`: the 3D bed of run_bench3d.py, with the KE match against LAMMPS."""
+    import json
+
+    from embank_design.dem3d.bench import bed_size, bench3d
+
+    try:
+        checks = tuple(int(v) for v in check_steps.split(",") if v.strip())
+    except ValueError:
+        fail(f"check_steps={check_steps!r} is not a list of integers")
+    if any(c < 1 for c in checks):
+        fail(f"check_steps={check_steps!r}: steps must be >= 1")
+    try:
+        bed_size(spheres)
+    except ValueError as exc:
+        fail(str(exc))
+    typer.echo(f"bench --dim 3: {data or spheres + ' bed, seed ' + str(seed)}, {steps} timed steps "
+               f"of 1e-4 s, single thread", err=as_json)
+    try:
+        res = bench3d(spheres, steps, seed, data, checks)
+    except (OSError, ValueError) as exc:
+        fail(str(exc))
+    if as_json:
+        typer.echo(json.dumps(res, indent=2))
+        return
+    typer.echo(f"N = {res['n_spheres']} spheres ({res['bed']}), {res['steps']} steps of "
+               f"{res['dt_s']:g} s: loop {res['loop_time_s']:.3f} s, setup {res['setup_time_s']:.2f} s, "
+               f"{res['neighbour_rebuilds']} neighbour rebuilds, "
+               f"{res['contacts_per_sphere']:.2f} contacts per sphere")
+    for row in res["ke_check"] or []:
+        if "lammps_J" in row:
+            typer.echo(f"  KE after {row['step']:>5d} steps: {row['ours_J']:.17g} J, LAMMPS "
+                       f"{row['lammps_J']:.17g} J, relative difference {row['relative_difference']:.2g} "
+                       f"(bound {row['tolerance']:g}): {'ok' if row['passed'] else 'FAILED'}")
+        else:
+            typer.echo(f"  KE after {row['step']:>5d} steps: {row['ours_J']:.17g} J (no LAMMPS reference)")
     typer.echo(f"particle_steps_per_s={res['particle_steps_per_s']:.6g}")
 
 

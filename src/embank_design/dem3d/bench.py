@@ -19,8 +19,12 @@ first forces) is reported apart.
 from __future__ import annotations
 
 import math
+import os
+import shutil
+import subprocess
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -28,7 +32,8 @@ from embank_design.dem3d.materials import Material
 from embank_design.dem3d.model import Model
 
 SPACING_M = 0.105
-SIZES = {"8k": (20, 20, 20), "32k": (40, 40, 20), "128k": (80, 80, 20)}
+SIZES = {"8k": (20, 20, 20), "16k": (40, 20, 20), "32k": (40, 40, 20), "64k": (80, 40, 20),
+         "128k": (80, 80, 20)}
 R_MIN_M, R_MAX_M = 0.04, 0.05
 DENSITY_KG_M3 = 2650.0
 JITTER_M = 0.004
@@ -66,14 +71,21 @@ class Bed:
 
 
 def bed_size(spheres: str) -> tuple[int, int, int]:
-    """(nx, ny, nz) of "8k" | "32k" | "128k" | "NXxNYxNZ"."""
+    """(nx, ny, nz) of "8k" | "16k" | "32k" | "64k" | "128k" | "NXxNYxNZ" | a count (8000 is
+    8k, ...; another count N: 20 layers of ceil(sqrt(N/20))² spheres)."""
     key = str(spheres).strip().lower()
     if key in SIZES:
         return SIZES[key]
     try:
+        if "x" not in key:
+            n = int(key)
+            if n % 1000 == 0 and f"{n // 1000}k" in SIZES:
+                return SIZES[f"{n // 1000}k"]
+            side = max(1, math.ceil(math.sqrt(n / 20)))
+            return side, side, 20
         nx, ny, nz = (int(v) for v in key.split("x"))
     except ValueError:
-        raise ValueError(f"spheres={spheres!r}: give 8k, 32k, 128k or NXxNYxNZ") from None
+        raise ValueError(f"spheres={spheres!r}: give 8k, 16k, 32k, 64k, 128k or NXxNYxNZ") from None
     if min(nx, ny, nz) < 1:
         raise ValueError(f"spheres={spheres!r}: nx, ny and nz must be >= 1")
     return nx, ny, nz
@@ -226,3 +238,65 @@ def contacts_per_sphere(m: Model) -> float:
         dist = np.abs((s.x - w.px[k]) * w.nx[k] + (s.y - w.py[k]) * w.ny[k] + (s.z - w.pz[k]) * w.nz[k])
         walls += int(np.count_nonzero(dist <= s.r))
     return (2 * pairs + walls) / max(len(s.x), 1)
+
+
+# ---- the side-by-side with LAMMPS ------------------------------------------------------------
+# KE agreement with LAMMPS's --usedata run, relative, by step: the two codes sum each sphere's
+# forces in a different order (neighbour order; LAMMPS also re-sorts its atoms every 1000 steps),
+# so they differ by round-off (1e-16) from the first step, and the contact dynamics of the bed
+# amplify it: measured on the 8k bed 0, 0, 6e-16 and 2.9e-9 at steps 1, 10, 100, 1000. The
+# bounds allow about 30× that growth; a wrong law or a lost history differs by > 1e-3 at step 10.
+KE_TOLERANCE = {1: 1e-13, 10: 1e-13, 100: 1e-11, 1000: 1e-7}
+LAMMPS_KE_INPUT = Path(__file__).resolve().parent / "lammps" / "in.ke3d"
+DEFAULT_WORKDIR = os.environ.get("DEM_BENCH_WORKDIR", "/tmp/dem_bench_lammps")
+
+
+def lammps_bed_base(nx: int, ny: int, nz: int, seed: int, workdir: str = DEFAULT_WORKDIR) -> str:
+    """Path stem of the settled bed `run_bench3d.py` writes (`<stem>.data`, `<stem>.static`)."""
+    return os.path.join(workdir, "bed3d_%dx%dx%d_s%d" % (nx, ny, nz, seed))
+
+
+def lammps_ke(base: str, steps: int, lmp: str | None = None) -> dict[int, float] | None:
+    """KE of every step of LAMMPS's --usedata run of `<base>.data` (in.ke3d), cached beside it
+    as `<base>.ke<steps>.log`; None when there is neither a cached log nor a `lmp` binary."""
+    log = f"{base}.ke{steps}.log"
+    if not os.path.exists(log):
+        lmp = lmp or shutil.which("lmp")
+        if lmp is None or not os.path.exists(base + ".data"):
+            return None
+        subprocess.run([lmp, "-in", str(LAMMPS_KE_INPUT), "-log", log, "-var", "restart", base,
+                        "-var", "nsteps", str(steps), "-var", "usedata", "1"], check=True,
+                       stdout=subprocess.DEVNULL, env={**os.environ, "OMP_NUM_THREADS": "1"})
+    return read_lammps_ke(log)
+
+
+def bench3d(spheres: str, steps: int, seed: int = 4242, data: str | None = None,
+            check_steps=KE_CHECK_STEPS, lmp: str | None = None) -> dict:
+    """`embank-design bench --dim 3`: the bed from LAMMPS's `.data` twin when there is one
+    (`data`, else the file run_bench3d.py leaves in its work directory), else built and
+    settled here; the timed run; the KE match against LAMMPS where a reference can be had."""
+    nx, ny, nz = bed_size(spheres)
+    base = data[:-5] if data and data.endswith(".data") else lammps_bed_base(nx, ny, nz, seed)
+    path = data or base + ".data"
+    if os.path.exists(path):
+        bed, source = read_lammps_data(path), path
+    elif data is not None:
+        raise ValueError(f"data={data!r}: no such file")
+    else:
+        bed = settle(lattice_bed(nx, ny, nz, np.random.default_rng(seed)))
+        source = f"lattice {nx}x{ny}x{nz}, seed {seed}, settled by this solver"
+    out = run_bench(bed, steps)
+    out["bed"] = source
+    out["ke_check"] = None
+    if check_steps:
+        ours = kinetic_energy_track(bed, check_steps)
+        ref = lammps_ke(base, max(check_steps), lmp) if source == path else None
+        rows = ke_match(ours, ref) if ref else [{"step": s, "ours_J": v} for s, v in ours.items()]
+        for row in rows:
+            tol = KE_TOLERANCE.get(row["step"])
+            row["tolerance"] = tol
+            if "lammps_J" in row:
+                row["passed"] = tol is None or row["relative_difference"] <= tol
+        out["ke_check"] = rows
+        out["ke_match_passed"] = all(r.get("passed", False) for r in rows) if ref else None
+    return out

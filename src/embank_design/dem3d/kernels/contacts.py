@@ -83,16 +83,16 @@ def hooke_history(dx, dy, dz, rsq, radsum, vrx, vry, vrz, wrx, wry, wrz, m_eff, 
         s1 += vtr1 * dt
         s2 += vtr2 * dt
         s3 += vtr3 * dt
-    shrmag = math.sqrt(s1 * s1 + s2 * s2 + s3 * s3)
+    shr2 = s1 * s1 + s2 * s2 + s3 * s3  # LAMMPS's shrmag, squared: only its != 0 is used
     rsht = (s1 * dx + s2 * dy + s3 * dz) * rsqinv
     if upd:
         s1 -= rsht * dx
         s2 -= rsht * dy
         s3 -= rsht * dz
-    if upd and rot_mode == ROTATE_RESCALE and shrmag != 0.0:
+    if upd and rot_mode == ROTATE_RESCALE and shr2 != 0.0:
         snew = math.sqrt(s1 * s1 + s2 * s2 + s3 * s3)
         if snew != 0.0:
-            sc = shrmag / snew
+            sc = math.sqrt(shr2) / snew
             s1 *= sc
             s2 *= sc
             s3 *= sc
@@ -100,14 +100,15 @@ def hooke_history(dx, dy, dz, rsq, radsum, vrx, vry, vrz, wrx, wry, wrz, m_eff, 
     fs1 = -(kt * s1 + mg * vtr1)
     fs2 = -(kt * s2 + mg * vtr2)
     fs3 = -(kt * s3 + mg * vtr3)
-    fs = math.sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3)
+    fsq = fs1 * fs1 + fs2 * fs2 + fs3 * fs3
     fn = mu * abs(ccel * r)
     vtrsq = vtr1 * vtr1 + vtr2 * vtr2 + vtr3 * vtr3
     e_fric = 0.0
     e_visc = (damp * vnnr + mg * vtrsq) * dt
-    if fs > fn:
-        if shrmag != 0.0:
-            ratio = fn / fs
+    # |F_t| > mu·|F_n| tested on the squares: the square roots only for a sliding contact
+    if fsq > fn * fn:
+        if shr2 != 0.0:
+            ratio = fn / math.sqrt(fsq)
             a = mg / kt
             s1 = ratio * (s1 + a * vtr1) - a * vtr1
             s2 = ratio * (s2 + a * vtr2) - a * vtr2

@@ -201,6 +201,10 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
     e_visc = ledger[E_VISCOUS]
     e_loss = ledger[E_CONTACT_LOSS]
     e_roll = ledger[E_ROLLING]
+    # the rolling and adhesion branches only where a pair has them (their table reads and tests
+    # cost 15 % of the kernel on the bench bed, which has neither)
+    has_roll = t_mur.max() > 0.0
+    has_coh = t_cf.max() > 0.0
     for i in range(x.shape[0]):
         p0 = start[i]
         p1 = start[i + 1]
@@ -221,7 +225,7 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
             rsq = dx * dx + dy * dy + dz * dz
             rj = r[j]
             radsum = ri + rj
-            cf = t_cf[ai, aj]
+            cf = t_cf[ai, aj] if has_coh else 0.0
             if rsq >= radsum * radsum:
                 s1, s2, s3 = hsx[k], hsy[k], hsz[k]
                 if s1 != 0.0 or s2 != 0.0 or s3 != 0.0:
@@ -229,13 +233,15 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
                     hsx[k] = 0.0
                     hsy[k] = 0.0
                     hsz[k] = 0.0
-                m1, m2, m3 = hmx[k], hmy[k], hmz[k]
-                if m1 != 0.0 or m2 != 0.0 or m3 != 0.0:
-                    kr, rstar, cr = rolling_constants(t_kt[ai, aj], ri, rj, 0.0, 0.0, 0.0, 0.0, 0.0)
-                    e_loss += 0.5 * (m1 * m1 + m2 * m2 + m3 * m3) / kr
-                    hmx[k] = 0.0
-                    hmy[k] = 0.0
-                    hmz[k] = 0.0
+                if has_roll:
+                    m1, m2, m3 = hmx[k], hmy[k], hmz[k]
+                    if m1 != 0.0 or m2 != 0.0 or m3 != 0.0:
+                        kr, rstar, cr = rolling_constants(t_kt[ai, aj], ri, rj, 0.0, 0.0, 0.0,
+                                                          0.0, 0.0)
+                        e_loss += 0.5 * (m1 * m1 + m2 * m2 + m3 * m3) / kr
+                        hmx[k] = 0.0
+                        hmy[k] = 0.0
+                        hmz[k] = 0.0
                 if cf > 0.0:
                     dist = math.sqrt(rsq)
                     fa = adhesion_force(dist - radsum, cf, t_cg[ai, aj]) / dist
@@ -277,7 +283,7 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
             tx_[j] -= rj * to1
             ty_[j] -= rj * to2
             tz_[j] -= rj * to3
-            mur = t_mur[ai, aj]
+            mur = t_mur[ai, aj] if has_roll else 0.0
             if mur > 0.0:
                 kr, rstar, cr = rolling_constants(kt, ri, rj, 0.4 * mi * ri * ri,
                                                   0.4 * mj * rj * rj, mi, mj, t_br[ai, aj])

@@ -13,7 +13,10 @@ import typer
 
 from embank_design import __version__
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
+# rich_markup_mode=None: help texts are plain text, so units such as [kJ] and [m/s] are printed
+# as written instead of being read as rich markup tags (and dropped).
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  context_settings={"help_option_names": ["-h", "--help"]},
                   help="Design of geogrid-reinforced rockfall protection embankments (2D DEM).")
 
 
@@ -536,12 +539,12 @@ def campaign_prune_command(
 @app.command("size")
 def size_command(
     energy: Annotated[float, typer.Option(help="Characteristic block energy E_k [kJ].")],
-    mass: Annotated[Optional[float], typer.Option(help="Block mass [kg] (default: heaviest block of the design basis).")] = None,
+    mass: Annotated[Optional[float], typer.Option(help="Block mass [kg] (default: every block of the design basis that reaches this energy at a speed it ran; the governing one is named).")] = None,
     velocity: Annotated[Optional[float], typer.Option(help="Block speed at impact [m/s].")] = None,
-    shape: Annotated[str, typer.Option(help="Block shape: cubic | spherical.")] = "cubic",
-    impact_height: Annotated[Optional[float], typer.Option(help="Passing height above the base from a trajectory study [m] (default 2.0).")] = None,
+    shape: Annotated[Optional[str], typer.Option(help="Block shape: cubic | spherical (default: every shape the design basis can size).")] = None,
+    impact_height: Annotated[Optional[float], typer.Option(help="Passing height above the base from a trajectory study [m] (default 2.0, the Japanese Rockfall Countermeasure Handbook value when no trajectory study is given; `simulate` defaults to 3.0, the Meano test's impact point).")] = None,
     freeboard: Annotated[Optional[float], typer.Option(help="Freeboard above the impact point [m] (default max(0.5, block radius)).")] = None,
-    face_angle: Annotated[Optional[float], typer.Option(help="Both face angles from the horizontal [deg] (default: the design basis angles).")] = None,
+    face_angle: Annotated[Optional[float], typer.Option(help="Both face angles from the horizontal [deg] (sizing default: searches the design basis angles, 60-70; a checked section defaults to 67, the Meano test section's, as in `simulate`).")] = None,
     unreinforced: Annotated[bool, typer.Option("--unreinforced", help="Compacted soil without geogrids.")] = False,
     survey: Annotated[str, typer.Option(help="Topographic survey quality high|low (gamma_Dp 1.02|1.10).")] = "high",
     block_precision: Annotated[str, typer.Option(help="Design-block volume precision high|low (gamma_vol 1.02|1.10).")] = "high",
@@ -554,10 +557,13 @@ def size_command(
     laws: Annotated[Optional[str], typer.Option(help="Design basis file (default: the one shipped in the package).")] = None,
     check_height: Annotated[Optional[float], typer.Option(help="Check this section instead of sizing one: its height [m] (with --check-base-width).")] = None,
     check_base_width: Annotated[Optional[float], typer.Option(help="... and its base width [m]; faces from --face-angle (default 67).")] = None,
-    json_out: Annotated[bool, typer.Option("--json", help="Print one JSON object (DESIGN §12).")] = False,
+    json_out: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Preliminary sizing for a design block energy, from the DEM design basis (laws.json); with
-    --check-height and --check-base-width, the checks of that section instead."""
+    --check-height and --check-base-width, the checks of that section instead.
+
+    Exit code: 0 when the section passes every check, 1 when a check fails (or no section
+    passes), 2 on bad input."""
     import json
 
     from embank_design.config import SpecError
@@ -589,6 +595,8 @@ def size_command(
         from embank_design.design.render import render_sizing
 
         render_sizing(result)
+    if not (result["passed"] and result["feasible"]):
+        raise typer.Exit(code=1)
 
 
 @app.command("fit")

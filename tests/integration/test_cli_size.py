@@ -5,7 +5,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 
 import pytest
 from typer.testing import CliRunner
@@ -63,8 +62,9 @@ def test_size_table_shows_factors_assumptions_checks_and_estimates(data_dir):
     res = runner.invoke(app, ["size", "--energy", "3000", "--laws", str(data_dir / "laws.json")])
     assert res.exit_code == 0, res.output
     out = res.output
-    for needle in ("gamma_Dp", "gamma_vol", "gamma_Tr", "design energy", "heaviest block", "2.0 m",
-                   "Checks", "governing", "Kar (1978)", "braking distance", "Alternatives"):
+    for needle in ("gamma_Dp", "gamma_vol", "gamma_Tr", "design energy", "every block of the design", "2.0 m",
+                   "Checks", "governing", "Kar (1978)", "braking distance", "Alternatives",
+                   "why this height", "E_crit lower 95%"):
         assert needle in out, needle
 
 
@@ -105,16 +105,14 @@ def test_missing_basis_exits_2(tmp_path):
 
 
 def test_size_as_a_real_subprocess(data_dir):
+    # its wall time (DESIGN §8: under a second) is measured in bench/size_wall_time.py, not here:
+    # a shared CI machine makes a time bound flaky (issue 27 item 7)
     cmd = [sys.executable, "-m", "embank_design.cli", "size", "--energy", "3000", "--json",
            "--laws", str(data_dir / "laws.json")]
-    t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd="/", env={**os.environ}, timeout=60)
-    wall = time.perf_counter() - t0
     assert proc.returncode == 0, proc.stderr
     r = json.loads(proc.stdout)
     assert r["geometry"]["height_m"] >= r["height_required_m"]
-    # target is < 1 s (measured with /usr/bin/time); 3 s leaves room for a loaded CI machine
-    assert wall < 3.0, wall
     heavy = subprocess.run([sys.executable, "-c",
                             "import sys, runpy; sys.argv=['embank-design','size','--energy','3000','--json',"
                             f"'--laws',{str(data_dir / 'laws.json')!r}];\n"
@@ -124,3 +122,55 @@ def test_size_as_a_real_subprocess(data_dir):
                             "print('HEAVY', bad, file=sys.stderr)"],
                            capture_output=True, text=True, timeout=60)
     assert "HEAVY []" in heavy.stderr, heavy.stderr
+
+
+# --- issue 25 --------------------------------------------------------------------------------------
+SHIPPED_FAIL = ["size", "--energy", "3000", "--mass", "5000", "--check-height", "3",
+                "--check-base-width", "5.1838", "--face-angle", "70"]
+
+
+def test_a_failed_check_exits_1_and_a_passing_one_0():
+    # the shipped basis: this section fails the 5 t block's downhill ULS and E_crit (issue 25 item 3)
+    res = runner.invoke(app, SHIPPED_FAIL)
+    assert res.exit_code == 1, res.output
+    assert "FAIL" in res.output
+    res = runner.invoke(app, [*SHIPPED_FAIL, "--json"])
+    assert res.exit_code == 1 and json.loads(res.stdout)["passed"] is False
+    ok = runner.invoke(app, ["size", "--energy", "1000", "--mass", "5000", "--check-height", "4.2",
+                             "--check-base-width", "8", "--json"])
+    assert ok.exit_code == 0 and json.loads(ok.stdout)["passed"] is True, ok.output
+    assert "Exit code" in runner.invoke(app, ["size", "--help"]).output
+
+
+def test_the_default_block_governs_and_is_named():
+    res = runner.invoke(app, ["size", "--energy", "3000", "--json"])
+    r = json.loads(res.stdout)
+    assert r["geometry"]["crest_width_m"] == pytest.approx(4.1)   # the 5 t block's section, not 20 t's 3.0 m
+    assert r["governing_block"].startswith("4.9 t cubic")
+    crit = next(c for c in r["checks"] if c["name"] == "critical_energy")
+    assert "lower_95_kJ" in crit and crit["attention"] is True and r["attention"]
+
+
+@pytest.mark.parametrize("content", [None, b"", b"{not json", b"[1, 2]"])
+def test_an_unreadable_laws_file_exits_2_with_one_line(tmp_path, content):
+    path = "/bin/ls" if content is None else str(tmp_path / "laws.json")
+    if content is not None:
+        (tmp_path / "laws.json").write_bytes(content)
+    res = runner.invoke(app, ["size", "--energy", "3000", "--laws", path])
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "laws" in lines[0], lines
+
+
+@pytest.mark.parametrize("command, units", [
+    (["size"], ["[kJ]", "[kg]", "[m/s]", "[m]", "[deg]"]),
+    (["simulate"], ["[kJ]", "[kg]", "[m/s]", "[m]", "[deg]", "[s]"]),
+    (["report"], ["[kJ]", "[kg]", "[m/s]", "[m]"]),
+])
+def test_help_shows_the_units_and_h_is_help(command, units):
+    for flag in ("--help", "-h"):
+        res = runner.invoke(app, [*command, flag], terminal_width=200)
+        assert res.exit_code == 0, res.output
+        text = " ".join(res.output.split())
+        for u in units:
+            assert u in text, (flag, u)

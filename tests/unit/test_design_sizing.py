@@ -72,12 +72,13 @@ def test_inside_the_grid_is_not_flagged_and_beyond_it_is(laws):
     assert any("design mass" in s for s in light["extrapolation_reasons"])
 
 
-def test_unknown_mass_assumes_the_heaviest_block_and_says_so(laws):
+def test_unknown_mass_sizes_for_every_basis_block_and_names_the_governing_one(laws):
     r = size_embankment(SizingInput(3000e3), laws)
-    assert r["design_mass_kg"] == pytest.approx(20000.0)
-    assert any("heaviest block" in a for a in r["assumptions"])
+    assert any("every block of the design basis" in a for a in r["assumptions"])
     assert any("2.0 m" in a for a in r["assumptions"])           # default impact height stated
     assert r["geometry"]["impact_height_m"] == 2.0
+    assert len(r["envelope"]) >= 2 and r["governing_block"] in {e["label"] for e in r["envelope"]}
+    assert all(e["passed"] for e in r["envelope"])
 
 
 def test_independent_estimates_are_reported_with_the_more_conservative_named(laws):

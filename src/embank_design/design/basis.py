@@ -35,9 +35,13 @@ def load_laws(path: str | Path | None = None) -> dict:
         raise BasisMissing(
             f"design basis not found at {p}: run the DEM campaign and then "
             f"`embank-design fit default` (writes data/laws.json and the packaged copy)")
-    with p.open(encoding="utf-8") as fh:
-        laws = json.load(fh)
-    if laws.get("schema") != LAWS_SCHEMA:
+    try:
+        laws = json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise BasisMissing(f"laws={str(p)!r} is not a readable design basis (a laws.json written by "
+                           f"`embank-design fit`): {type(exc).__name__}: {str(exc).splitlines()[0][:120]}") from None
+    if not isinstance(laws, dict) or laws.get("schema") != LAWS_SCHEMA:
+        laws = laws if isinstance(laws, dict) else {}
         raise BasisMissing(f"{p} is not a design basis (schema={laws.get('schema')!r}, expected {LAWS_SCHEMA!r})")
     return laws
 

@@ -42,6 +42,16 @@ def render_sizing(result: dict, console=None) -> None:
     con.print(t)
     for a in r["assumptions"]:
         con.print(f"  [italic]assumption:[/italic] {a}")
+    env = r.get("envelope") or []
+    if len(env) > 1:
+        t = Table(title="Design blocks checked (the section must hold each)", box=box.SIMPLE_HEAVY)
+        for c in ("block", "governing check", "utilisation", "result"):
+            t.add_column(c, justify="left" if c in ("block", "governing check") else "right")
+        for e in env:
+            t.add_row(e["label"], _CHECK_LABELS.get(e["governing_check"], e["governing_check"]),
+                      f"{e['max_utilisation']:.2f}", "pass" if e["passed"] else "FAIL")
+        con.print(t)
+    con.print(f"  governing design block: [bold]{r['governing_block']}[/bold]")
 
     g = r["geometry"]
     what = "Checked section" if r.get("mode") == "check" else "Recommended section"
@@ -57,6 +67,7 @@ def render_sizing(result: dict, console=None) -> None:
               "area", f"{_f(r['area_m2'])} m2/m")
     t.add_row("freeboard", f"{_f(r['freeboard_m'])} m", "", "")
     con.print(t)
+    con.print(f"  why this height: {r['height_reason']}")
 
     p = r["predicted"]
     t = Table(title="Predicted response at E_d (DEM design basis)", box=box.SIMPLE_HEAVY)
@@ -77,10 +88,18 @@ def render_sizing(result: dict, console=None) -> None:
         mark = "[green]pass[/green]" if c["passed"] else "[bold red]FAIL[/bold red]"
         label = _CHECK_LABELS.get(c["name"], c["name"])
         name = f"[bold]{label} *[/bold]" if c["name"] == r["governing_check"] else label
+        if c.get("attention"):
+            mark += " [bold yellow](attention)[/bold yellow]"
         t.add_row(name, f"{_f(c['value'], nd)} {c['unit']}", f"{_f(c['limit'], nd)} {c['unit']}",
                   f"{c['utilisation']:.2f}", mark)
+        if "lower_95_kJ" in c:
+            t.add_row("  E_crit lower 95%", f"{_f(c['value'], 0)} kJ", f"{_f(c['lower_95_kJ'], 0)} kJ",
+                      f"{c['value'] / c['lower_95_kJ']:.2f}" if c["lower_95_kJ"] > 0 else "-",
+                      "[bold yellow]ATTENTION[/bold yellow]" if c.get("attention") else "[green]ok[/green]")
     con.print(t)
     con.print(f"  * governing check: [bold]{r['governing_check']}[/bold]")
+    for a in r.get("attention") or []:
+        con.print(f"  [bold yellow]attention:[/bold yellow] {a}")
 
     ind = r["independent"]
     t = Table(title="Independent penetration estimates (for comparison)", box=box.SIMPLE_HEAVY)
@@ -92,6 +111,7 @@ def render_sizing(result: dict, console=None) -> None:
     con.print(t)
     con.print(f"  more conservative of the two independent estimates: {ind['more_conservative_independent']}; "
               f"most conservative overall: {ind['most_conservative_overall']}")
+    con.print(f"  {ind['note']}")
 
     if r["alternatives"]:
         t = Table(title="Alternatives", box=box.SIMPLE_HEAVY)
@@ -102,8 +122,12 @@ def render_sizing(result: dict, console=None) -> None:
             t.add_row(a["label"], _f(a["height_m"]), _f(a["crest_width_m"]), _f(a["base_width_m"]),
                       f"{a['uphill_face_deg']:g}", _f(a["sp_over_h"]), _f(a["area_m2"]),
                       f"{_CHECK_LABELS.get(a['governing_check'], a['governing_check'])} ({a['max_utilisation']:.2f})",
-                      "pass" if a["passed"] else "FAIL")
+                      ("pass" if a["passed"] else "FAIL")
+                      + ("" if a.get("buildable", True) else ", NOT BUILDABLE"))
         con.print(t)
+        for a in r["alternatives"]:
+            if not a.get("buildable", True):
+                con.print(f"  {a['label']}: not buildable: {a['not_buildable_reason']}")
     b = r["basis"]
     con.print(f"  design basis: campaign {b['campaign']!r} ({b['campaign_sha256']}), "
               f"family {b['family']}, embank-design {b['package_version']}")

@@ -13,10 +13,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from embank_design.config import BlockSpec, GeometrySpec, SpecError, check_choice, check_range
+from embank_design.config import GeometrySpec, SpecError, check_choice, check_range
 from embank_design.design import checks as ck
 from embank_design.design.basis import BasisInsufficient
-from embank_design.design.factors import PartialFactors, design_block
+from embank_design.design.blocks import SHAPES, DesignBlock, design_blocks
+from embank_design.design.factors import PartialFactors
 from embank_design.design.independent import braking_estimate, kar_penetration_m
 from embank_design.design.pooled import predict, variables
 from embank_design.design.table import family_key
@@ -27,7 +28,9 @@ MAX_HEIGHT_M = 15.0             # tallest buildable section (config.GeometrySpec
 MIN_FREEBOARD_M = 0.5           # UNI 11211-4 f_min >= 0.5 m [m]
 CREST_RANGE_M = (0.5, 12.0, 0.1)  # crest-width search: from, to, step [m]
 ENERGY_RANGE_KJ = (0.0, 1.0e5)    # (open, closed] accepted design energies [kJ]
-MASS_VELOCITY_REL_TOL = 0.05      # ½ m v² may differ from the energy by 5% (rounded inputs)
+# Narrowest crest that can be built: the lifts are compacted inside the formwork with a plate
+# or a small roller, which needs about a metre between the facings; narrower crests are flagged.
+MIN_BUILDABLE_CREST_M = 1.0
 
 
 @dataclass(frozen=True)
@@ -36,8 +39,8 @@ class SizingInput:
 
     energy_J : characteristic block energy E_k [J], (0, 1e8]
     mass_kg, velocity_m_s : block mass [kg] / speed [m/s]; any one, both (consistent with the
-        energy) or none (→ the heaviest block of the design basis)
-    shape : 'cubic' | 'spherical'; reinforced : geogrid-reinforced section
+        energy) or none (→ every block of the design basis at this energy: the envelope)
+    shape : 'cubic' | 'spherical' | None (every shape the basis can size); reinforced : geogrid-reinforced section
     impact_height_m : passing height of the block above the base [m] (default 2.0 m)
     freeboard_m : height above the impact point [m] (default max(0.5 m, block radius))
     face_angle_deg : both face angles [deg] (default: the campaign's face angles)
@@ -47,7 +50,7 @@ class SizingInput:
     energy_J: float
     mass_kg: float | None = None
     velocity_m_s: float | None = None
-    shape: str = "cubic"
+    shape: str | None = None
     reinforced: bool = True
     impact_height_m: float | None = None
     freeboard_m: float | None = None
@@ -61,7 +64,8 @@ class SizingInput:
 
     def __post_init__(self) -> None:
         check_range("energy_kJ", self.energy_J * 1e-3, *ENERGY_RANGE_KJ, "kJ", low_open=True)
-        check_choice("shape", self.shape, ("cubic", "spherical"))
+        if self.shape is not None:
+            check_choice("shape", self.shape, SHAPES)
         if self.mass_kg is not None:
             check_range("mass_kg", self.mass_kg, 50.0, 1.0e5, "kg")
         if self.velocity_m_s is not None:
@@ -114,35 +118,6 @@ def _no_holding_runs(worst: list[dict], fam: str) -> str:
             f"notes of the calibration issue")
 
 
-def resolve_block(inp: SizingInput, fam_entry: dict) -> tuple[float, float, str]:
-    """Characteristic mass [kg] and velocity [m/s], and the sentence saying where they came from."""
-    e = inp.energy_J
-    m, v = inp.mass_kg, inp.velocity_m_s
-    if m is not None and v is not None:
-        e_mv = 0.5 * m * v**2
-        if abs(e_mv - e) > MASS_VELOCITY_REL_TOL * e:
-            lo = math.sqrt(2 * e * (1 - MASS_VELOCITY_REL_TOL) / m)
-            hi = math.sqrt(2 * e * (1 + MASS_VELOCITY_REL_TOL) / m)
-            raise SpecError(f"velocity_m_s={v:g} m/s is inconsistent with mass_kg={m:g} kg and "
-                            f"energy_kJ={e * 1e-3:g} kJ: valid range [{lo:.2f}, {hi:.2f}] m/s")
-        return m, v, "mass and velocity as given"
-    if m is not None:
-        v = math.sqrt(2.0 * e / m)
-        check_range("velocity_m_s (from energy and mass)", v, 0.0, 80.0, "m/s", low_open=True)
-        return m, v, "mass as given; velocity from the energy"
-    if v is not None:
-        m = 2.0 * e / v**2
-        check_range("mass_kg (from energy and velocity)", m, 50.0, 1.0e5, "kg")
-        return m, v, "velocity as given; mass from the energy"
-    m_basis = max(fam_entry["masses_kg"])
-    m = m_basis / inp.factors.mass_factor
-    v = math.sqrt(2.0 * e / m)
-    check_range("velocity_m_s (from energy and the assumed mass)", v, 0.0, 80.0, "m/s", low_open=True)
-    return m, v, (f"mass not given: the design block is the heaviest block of the design basis "
-                  f"({m_basis:g} kg, i.e. {m:.0f} kg before the mass factor), because at equal "
-                  "energy heavier blocks do more damage (seed §4); velocity from the energy")
-
-
 def layered_section(height_m: float, base_width_m: float, uphill_face_deg: float,
                     downhill_face_deg: float) -> GeometrySpec:
     """A section of the given size built in LAYER_THICKNESS_M layers (at least one)."""
@@ -184,8 +159,23 @@ def _critical_energy(crit: dict, fam_entry: dict, mass_kg: float, sp_h: float) -
 
 
 def evaluate(geom: GeometrySpec, impact_height_m: float, height_required_m: float,
-             energy_kJ: float, mass_kg: float, fam_entry: dict, crit: dict, inp: SizingInput) -> dict:
-    """Predictions and checks of one candidate section at the design block."""
+             blocks: list[DesignBlock], inp: SizingInput) -> dict:
+    """Predictions and checks of one candidate section for every design block: the block with a
+    failing check, else the highest utilisation, governs; the section passes if it holds them all."""
+    each = [_evaluate_one(geom, impact_height_m, height_required_m, b.design_energy_kJ, b.design_mass_kg,
+                          b.fam_entry, b.crit, inp) for b in blocks]
+    worst = max(range(len(each)), key=lambda i: (not each[i]["passed"], each[i]["max_utilisation"]))
+    out = dict(each[worst])
+    out["passed"] = all(e["passed"] for e in each)
+    out["governing_block"] = worst
+    out["envelope"] = [{**b.as_dict(), "passed": e["passed"], "governing_check": e["governing_check"],
+                        "max_utilisation": e["max_utilisation"]} for b, e in zip(blocks, each)]
+    return out
+
+
+def _evaluate_one(geom: GeometrySpec, impact_height_m: float, height_required_m: float,
+                  energy_kJ: float, mass_kg: float, fam_entry: dict, crit: dict, inp: SizingInput) -> dict:
+    """Predictions and checks of one candidate section at one design block."""
     sp = geom.thickness_at(impact_height_m)
     sp_h = sp / impact_height_m
     vars_ = variables(energy_kJ, mass_kg, sp_h)
@@ -197,7 +187,8 @@ def evaluate(geom: GeometrySpec, impact_height_m: float, height_required_m: floa
     checks = ck.run_checks(
         height_required_m=height_required_m, height_m=geom.height_m, penetration_upper_m=pen_up,
         thickness_m=sp, downhill_mean_m=down_mean, downhill_upper_m=down_up,
-        design_energy_kJ=energy_kJ, critical_energy_kJ=e_crit, gamma_R=inp.factors.gamma_R,
+        design_energy_kJ=energy_kJ, critical_energy_kJ=e_crit, critical_energy_lower_kJ=e_crit_low,
+        gamma_R=inp.factors.gamma_R,
         penetration_fraction=inp.penetration_fraction, limit_sls_m=inp.limit_downhill_sls_m,
         limit_uls_m=inp.limit_downhill_uls_m)
     # the height is met by construction (whole layers above impact height + freeboard), so it
@@ -231,8 +222,8 @@ def _angles(inp: SizingInput, fam_entry: dict) -> list[float]:
     return sorted({round(lo, 1), round(0.5 * (lo + hi), 1), round(hi, 1)})
 
 
-def candidates(inp: SizingInput, fam_entry: dict, crit: dict, impact_height_m: float,
-               height_required_m: float, energy_kJ: float, mass_kg: float) -> list[dict]:
+def candidates(inp: SizingInput, fam_entry: dict, impact_height_m: float, height_required_m: float,
+               blocks: list[DesignBlock]) -> list[dict]:
     """Buildable candidates: heights on whole layers (3 of them) × face angles × crest widths.
 
     For one height and angle the area grows with the crest, so the crest scan (ascending) stops
@@ -251,7 +242,7 @@ def candidates(inp: SizingInput, fam_entry: dict, crit: dict, impact_height_m: f
         for angle in _angles(inp, fam_entry):
             for i in range(n_crest):
                 c = _candidate(height, round(c0 + i * dc, 3), angle, n_layers, impact_height_m,
-                               height_required_m, energy_kJ, mass_kg, fam_entry, crit, inp)
+                               height_required_m, blocks, inp)
                 if c is None:
                     continue
                 out.append(c)
@@ -287,32 +278,61 @@ def _extrapolation(fam_entry: dict, energy_kJ: float, mass_kg: float, velocity_m
     return notes
 
 
+def _families(laws: dict, inp: SizingInput) -> dict:
+    """shape -> (family, pooled entry, critical entry) for the shapes the basis can use."""
+    if inp.shape is not None:
+        return {inp.shape: _family(laws, inp.shape, inp.reinforced)}
+    fams, first_error = {}, None
+    for shape in SHAPES:
+        try:
+            fams[shape] = _family(laws, shape, inp.reinforced)
+        except (SpecError, BasisInsufficient) as exc:
+            first_error = first_error or exc
+    if not fams:
+        raise first_error
+    return fams
+
+
+def height_reason(h_imp: float, fb: float, h_req: float, height_m: float, impact_given: bool,
+                  fb_given: bool) -> str:
+    """Why the section is as tall as it is, in one sentence."""
+    n = round(height_m / LAYER_THICKNESS_M)
+    return (f"height {height_m:.1f} m = {n} compacted layers of {LAYER_THICKNESS_M:g} m, the fewest whole "
+            f"layers reaching impact height {h_imp:g} m ({'given' if impact_given else 'assumed'}) + freeboard "
+            f"{fb:.2f} m ({'given' if fb_given else 'max(0.5 m, block radius)'}) = {h_req:.2f} m")
+
+
+def _buildable(g: dict) -> str | None:
+    """Why a section cannot be built, or None."""
+    if g["crest_width_m"] < MIN_BUILDABLE_CREST_M - 1e-9:
+        return (f"crest {g['crest_width_m']:.1f} m is narrower than {MIN_BUILDABLE_CREST_M:g} m: "
+                "the fill cannot be compacted between the facings")
+    return None
+
+
 def size_embankment(inp: SizingInput, laws: dict) -> dict:
     """Recommended section, checks, alternatives and independent estimates (JSON of DESIGN §12)."""
-    fam, fam_entry, crit = _family(laws, inp.shape, inp.reinforced)
+    families = _families(laws, inp)
     f = inp.factors
-    m_k, v_k, block_how = resolve_block(inp, fam_entry)
-    block = BlockSpec(mass_kg=m_k, velocity_m_s=min(v_k, 80.0), shape=inp.shape,
-                      density_kg_m3=inp.block_density_kg_m3)
-    m_d, v_d, e_d_J = design_block(m_k, v_k, f)
-    e_d = e_d_J * 1e-3
-    e_hi = (fam_entry.get("ranges", {}).get("energy_kJ") or [None, None])[1]
-    if e_hi is not None and e_d > e_hi * (1.0 + 1e-6):
-        # beyond the energies the campaign ran the laws say nothing about collapse: refuse, and
-        # say what is covered (other departures from the basis are flagged, see _extrapolation)
-        ratio = e_d / (inp.energy_J * 1e-3)
-        raise SpecError(f"energy_kJ={inp.energy_J * 1e-3:g} is beyond the design basis: its design energy "
-                        f"E_d = {e_d:.0f} kJ exceeds the largest energy the campaign covers for {fam} "
-                        f"({e_hi:g} kJ); the largest characteristic energy covered with these partial "
-                        f"factors is {e_hi / ratio:.0f} kJ")
-    assumptions = [block_how]
+    blocks, assumptions = design_blocks(inp, families)
+    e_d = blocks[0].design_energy_kJ
+    for b in blocks:
+        e_hi = (b.fam_entry.get("ranges", {}).get("energy_kJ") or [None, None])[1]
+        if e_hi is not None and e_d > e_hi * (1.0 + 1e-6):
+            # beyond the energies the campaign ran the laws say nothing about collapse: refuse, and
+            # say what is covered (other departures from the basis are flagged, see _extrapolation)
+            ratio = e_d / (inp.energy_J * 1e-3)
+            raise SpecError(f"energy_kJ={inp.energy_J * 1e-3:g} is beyond the design basis: its design energy "
+                            f"E_d = {e_d:.0f} kJ exceeds the largest energy the campaign covers for {b.family} "
+                            f"({e_hi:g} kJ); the largest characteristic energy covered with these partial "
+                            f"factors is {e_hi / ratio:.0f} kJ")
     h_imp = inp.impact_height_m
     if h_imp is None:
         h_imp = DEFAULT_IMPACT_HEIGHT_M
         assumptions.append("impact height not given: 2.0 m above the base (Japanese Rockfall "
                            "Countermeasure Handbook value); give the passing height of a trajectory "
                            "study with --impact-height")
-    radius = 0.5 * block.size_m
+    radius = 0.5 * max(b.size_m for b in blocks)
     fb = inp.freeboard_m
     if fb is None:
         fb = max(MIN_FREEBOARD_M, radius)
@@ -322,15 +342,17 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
         raise SpecError(f"impact_height_m={h_imp:g} m is outside the valid range (0, "
                         f"{MAX_HEIGHT_M - fb:g}] m: with freeboard {fb:.2f} m the section would exceed "
                         f"the buildable height {MAX_HEIGHT_M:g} m")
+    fam_entry = blocks[0].fam_entry   # the search's ranges (face angles, sp/h) come from the first family
     if inp.section is not None:
-        cands = [evaluate(inp.section, h_imp, h_req, e_d, m_d, fam_entry, crit, inp)]
+        cands = [evaluate(inp.section, h_imp, h_req, blocks, inp)]
     else:
-        cands = candidates(inp, fam_entry, crit, h_imp, h_req, e_d, m_d)
+        cands = candidates(inp, fam_entry, h_imp, h_req, blocks)
     if not cands:
         raise SpecError(f"impact_height_m={h_imp:g} m: no buildable section (height <= {MAX_HEIGHT_M:g} m, "
                         f"base <= 40 m) at face angles {_angles(inp, fam_entry)} deg")
     passing = sorted((c for c in cands if c["passed"]),
-                     key=lambda c: (c["geometry"]["area_m2"], c["geometry"]["height_m"]))
+                     key=lambda c: (_buildable(c["geometry"]) is not None, c["geometry"]["area_m2"],
+                                    c["geometry"]["height_m"]))
     # Never recommend a section thinner (in sp/h) than the thinnest the campaign simulated when a
     # thicker one passes: below that the laws extrapolate in the unsafe direction.
     sp_h_min = fam_entry["ranges"]["sp_over_h"][0]
@@ -356,14 +378,20 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
                         else "NO candidate section passes every check (heights up to 3 layers above the "
                         "minimum, crest up to 12 m): the least-utilised one is shown; consider a "
                         "different structure or a lower design energy")
+    gov = blocks[rec["governing_block"]]
     g = rec["geometry"]
+    unbuildable = _buildable(g)
+    if unbuildable:
+        warnings.append(f"the {'checked' if inp.section is not None else 'recommended'} section cannot be "
+                        f"built as drawn: {unbuildable}")
     wider = _candidate(g["height_m"], round(g["crest_width_m"] + 1.0, 3), g["uphill_face_deg"],
-                       g["n_layers"], h_imp, h_req, e_d, m_d, fam_entry, crit, inp)
+                       g["n_layers"], h_imp, h_req, blocks, inp)
     alternatives = _alternatives(rec, passing, cands, wider)
-    extrap = _extrapolation(fam_entry, e_d, m_d, v_d, rec["geometry"])
+    extrap = _extrapolation(gov.fam_entry, e_d, gov.design_mass_kg, gov.design_velocity_m_s, rec["geometry"])
     if extrap:
         warnings.insert(0, "EXTRAPOLATION beyond the DEM design basis: " + "; ".join(extrap))
-    kar = kar_penetration_m(m_d, v_d, block.size_m * (f.mass_factor ** (1 / 3)), inp.shape)
+    m_d, v_d = gov.design_mass_kg, gov.design_velocity_m_s
+    kar = kar_penetration_m(m_d, v_d, gov.size_m * (f.mass_factor ** (1 / 3)), gov.shape)
     brk = braking_estimate(m_d, v_d)
     dem_up = rec["predicted"]["uphill_penetration_upper_m"]
     estimates = {"DEM laws (upper bound)": dem_up, "Kar (1978)": kar, "braking distance": brk.braking_distance_m}
@@ -374,18 +402,29 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
         "impact_duration_s": brk.duration_s,
         "more_conservative_independent": "Kar (1978)" if kar >= brk.braking_distance_m else "braking distance",
         "most_conservative_overall": max(estimates, key=estimates.get),
-        "note": "independent estimates are 3D (real block on the real embankment); the DEM laws load "
-                "a 1 m slice with the full block mass (DESIGN §2), so they are expected to be larger",
+        "note": _independent_note(dem_up, kar, brk.braking_distance_m),
     }
+    crit_check = next(c for c in rec["checks"] if c["name"] == "critical_energy")
+    attention = []
+    if crit_check.get("attention"):
+        attention.append(f"the design energy E_d = {e_d:.0f} kJ exceeds the lower 95% bound of the critical "
+                         f"energy ({rec['critical_energy_lower_kJ']:.0f} kJ, central {rec['critical_energy_kJ']:.0f} kJ): "
+                         "the section may reach its limit state below E_d; more DEM runs near this energy "
+                         "would narrow the bound")
     basis = laws.get("campaign", {})
     return {
         "energy_kJ": inp.energy_J * 1e-3,
         "design_energy_kJ": e_d,
-        "mass_kg": m_k, "velocity_m_s": v_k, "shape": inp.shape, "reinforced": inp.reinforced,
+        "mass_kg": gov.mass_kg, "velocity_m_s": gov.velocity_m_s, "shape": gov.shape, "reinforced": inp.reinforced,
         "design_mass_kg": m_d, "design_velocity_m_s": v_d,
-        "block_size_m": block.size_m, "block_density_kg_m3": inp.block_density_kg_m3,
+        "block_size_m": gov.size_m, "block_density_kg_m3": inp.block_density_kg_m3,
+        "governing_block": gov.label(),
+        "envelope": rec["envelope"],
         "partial_factors": f.as_dict(),
         "freeboard_m": fb, "height_required_m": h_req,
+        "height_reason": height_reason(h_imp, fb, h_req, g["height_m"], inp.impact_height_m is not None,
+                                       inp.freeboard_m is not None),
+        "buildable": unbuildable is None,
         "limits": {"penetration_fraction_of_sp": inp.penetration_fraction,
                    "downhill_serviceability_m": inp.limit_downhill_sls_m,
                    "downhill_ultimate_m": inp.limit_downhill_uls_m},
@@ -397,7 +436,9 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
         "critical_energy_basis": rec["critical_energy_basis"],
         "checks": rec["checks"],
         "governing_check": rec["governing_check"],
+        "passed": rec["passed"],
         "feasible": bool(passing),
+        "attention": attention,
         "mode": "check" if inp.section is not None else "size",
         "extrapolation": bool(extrap),
         "extrapolation_reasons": extrap,
@@ -406,9 +447,20 @@ def size_embankment(inp: SizingInput, laws: dict) -> dict:
         "assumptions": assumptions,
         "alternatives": alternatives,
         "independent": independent,
-        "basis": {"family": fam, "campaign": basis.get("name"), "campaign_sha256": basis.get("sha256"),
+        "basis": {"family": gov.family, "campaign": basis.get("name"), "campaign_sha256": basis.get("sha256"),
                   "package_version": laws.get("package_version")},
     }
+
+
+def _independent_note(dem_m: float, kar_m: float, braking_m: float) -> str:
+    """How the DEM laws compare with the independent estimates, as they actually do."""
+    why = ("the independent estimates are 3D (the real block on the real embankment); the DEM laws load "
+           "a 1 m slice with the full block, so they would be expected to be larger")
+    if dem_m >= max(kar_m, braking_m):
+        return f"the DEM laws give the largest penetration, as expected: {why}"
+    return (f"the DEM laws give a SMALLER penetration than an independent estimate ({dem_m:.2f} m against "
+            f"Kar {kar_m:.2f} m, braking {braking_m:.2f} m), although {why}: take the larger value for "
+            "the penetration check")
 
 
 def _geometry_keys(g: dict) -> dict:
@@ -418,8 +470,10 @@ def _geometry_keys(g: dict) -> dict:
 
 def _alt(label: str, c: dict) -> dict:
     d = _geometry_keys(c["geometry"])
+    why = _buildable(c["geometry"])
     d.update({"label": label, "area_m2": c["geometry"]["area_m2"], "passed": c["passed"],
-              "governing_check": c["governing_check"], "max_utilisation": c["max_utilisation"]})
+              "governing_check": c["governing_check"], "max_utilisation": c["max_utilisation"],
+              "buildable": why is None, "not_buildable_reason": why})
     return d
 
 

@@ -369,6 +369,10 @@ class Model:
                 if status == MIDSTEP:
                     while res != knb.OK:
                         self._grow(res)
+                        # everything anew at the drifted positions: the overflowing rebuild
+                        # may have listed the pairs but not the walls, and skipped the pair
+                        # constants
+                        self._rebuild_all()
                         res, nbroken = finish_step(self.s, self.bodies, self.walls, self.mats,
                                                    self.bonds, self.nb, self.params, self.ledger)
                         self.n_broken += nbroken

@@ -52,6 +52,56 @@ def initial_integrate(s, walls, dt):
 
 
 @numba.njit(cache=True)
+def kick_kick_drift_zero(s, walls, dt, half_skin):
+    """The final half kick of one step, the initial half kick and drift of the next, the forces
+    zeroed and the rebuild test, in one pass over the spheres (the same operations, in the same
+    order, as final_integrate, initial_integrate, zero_forces and the travel test of
+    neighbours.rebuild_flags); walls move. Returns 1 if a sphere has moved more than half_skin
+    since the last rebuild."""
+    dtf = 0.5 * dt
+    dtfrot = dtf / 0.4
+    h2 = half_skin * half_skin
+    far = 0
+    x, y, z, vx, vy, vz = s.x, s.y, s.z, s.vx, s.vy, s.vz
+    wx, wy, wz, fx, fy, fz, tx, ty, tz = s.wx, s.wy, s.wz, s.fx, s.fy, s.fz, s.tx, s.ty, s.tz
+    for i in range(x.shape[0]):
+        if s.inv_m[i] != 0.0:
+            mi = s.m[i]
+            dtfm = dtf / mi
+            ri = s.r[i]
+            dtirot = dtfrot / (ri * ri * mi)
+            fxi, fyi, fzi, txi, tyi, tzi = fx[i], fy[i], fz[i], tx[i], ty[i], tz[i]
+            vx[i] = (vx[i] + dtfm * fxi) + dtfm * fxi
+            vy[i] = (vy[i] + dtfm * fyi) + dtfm * fyi
+            vz[i] = (vz[i] + dtfm * fzi) + dtfm * fzi
+            wx[i] = (wx[i] + dtirot * txi) + dtirot * txi
+            wy[i] = (wy[i] + dtirot * tyi) + dtirot * tyi
+            wz[i] = (wz[i] + dtirot * tzi) + dtirot * tzi
+        xi = x[i] + dt * vx[i]
+        yi = y[i] + dt * vy[i]
+        zi = z[i] + dt * vz[i]
+        x[i] = xi
+        y[i] = yi
+        z[i] = zi
+        fx[i] = 0.0
+        fy[i] = 0.0
+        fz[i] = 0.0
+        tx[i] = 0.0
+        ty[i] = 0.0
+        tz[i] = 0.0
+        dx = xi - s.x_ref[i]
+        dy = yi - s.y_ref[i]
+        dz = zi - s.z_ref[i]
+        if dx * dx + dy * dy + dz * dz > h2:
+            far = 1
+    for w in range(walls.px.shape[0]):
+        walls.px[w] += dt * walls.vx[w]
+        walls.py[w] += dt * walls.vy[w]
+        walls.pz[w] += dt * walls.vz[w]
+    return far
+
+
+@numba.njit(cache=True)
 def final_integrate(s, dt):
     """Second half kick of the spheres."""
     _half_kick(s, dt)

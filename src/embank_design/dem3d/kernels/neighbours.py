@@ -35,13 +35,16 @@ def bounding_radius(bd, b):
 
 
 @numba.njit(cache=True)
-def rebuild_flags(s, bd, walls, nb, half_skin):
-    """REBUILD_* bits: spheres (any moved > half_skin since the last build), bodies (any
-    body moved > half_skin since its list was built), walls (a wall moved or was switched)."""
+def rebuild_flags(s, bd, walls, nb, half_skin, sphere_flag=-1):
+    """REBUILD_* bits: spheres (any moved > half_skin since the last build; sphere_flag 0 or 1
+    when the caller has tested it already), bodies (any body moved > half_skin since its list
+    was built), walls (a wall moved or was switched)."""
     flags = 0
     h2 = half_skin * half_skin
     x, y, z, xr, yr, zr = s.x, s.y, s.z, s.x_ref, s.y_ref, s.z_ref
-    for i in range(x.shape[0]):
+    if sphere_flag > 0:
+        flags |= REBUILD_SPHERES
+    for i in range(x.shape[0] if sphere_flag < 0 else 0):
         dx = x[i] - xr[i]
         dy = y[i] - yr[i]
         dz = z[i] - zr[i]

@@ -3,8 +3,11 @@
 One step (velocity Verlet, LAMMPS `run` order): initial half kick and drift of spheres and
 bodies, walls moved; neighbour lists rebuilt where something moved more than skin/2; forces
 zeroed, then sphere–sphere, sphere–wall, body and bond forces, gravity and loads, local damping;
-final half kick. A rebuild that overflows the preallocated lists ends the chunk in the middle of
-a step (status MIDSTEP): the Model grows the arrays and calls `finish_step`.
+final half kick. Inside a chunk the final half kick of one step, the initial half kick and drift
+of the next, the zeroing of the forces and the travel test are one pass over the spheres
+(integrate.kick_kick_drift_zero: the same operations in the same order). A rebuild that
+overflows the preallocated lists ends the chunk in the middle of a step (status MIDSTEP): the
+Model grows the arrays and calls `finish_step`.
 """
 
 import numba
@@ -12,7 +15,8 @@ import numba
 from embank_design.dem3d.kernels.bonds import bond_forces
 from embank_design.dem3d.kernels.contacts import pair_constants, sphere_contacts, wall_contacts
 from embank_design.dem3d.kernels.integrate import (final_integrate, gravity_loads_damping,
-                                                   initial_integrate, zero_forces)
+                                                   initial_integrate, kick_kick_drift_zero,
+                                                   zero_forces)
 from embank_design.dem3d.kernels.neighbours import OK, REBUILD_SPHERES, rebuild, rebuild_flags
 from embank_design.dem3d.kernels.rigid import (body_contacts, body_drift, body_kick,
                                                body_zero_forces)
@@ -24,13 +28,19 @@ DONE, MIDSTEP = 0, 1
 
 
 @numba.njit(cache=True)
-def forces(s, bd, walls, mats, bonds, nb, params, upd, ledger):
+def forces(s, bd, walls, mats, bonds, nb, params, upd, ledger, zeroed=False):
     """All forces at the current positions and velocities. upd = 0: a setup evaluation that
-    leaves the contact histories and the ledger as they are (LAMMPS's setup). Returns bonds
-    broken."""
+    leaves the contact histories and the ledger as they are (LAMMPS's setup); zeroed: the
+    spheres' forces are zero already. Returns bonds broken."""
     dt = params[P_DT]
     rot = int(params[P_ROT])
-    zero_forces(s, walls)
+    if zeroed:
+        for w in range(walls.px.shape[0]):
+            walls.fx[w] = 0.0
+            walls.fy[w] = 0.0
+            walls.fz[w] = 0.0
+    else:
+        zero_forces(s, walls)
     body_zero_forces(bd, params[P_GX], params[P_GY], params[P_GZ])
     sphere_contacts(s, nb, mats, dt, rot, upd, ledger)
     wall_contacts(s, walls, nb, mats, dt, rot, upd, ledger)
@@ -45,21 +55,29 @@ def forces(s, bd, walls, mats, bonds, nb, params, upd, ledger):
 
 
 @numba.njit(cache=True)
-def finish_step(s, bd, walls, mats, bonds, nb, params, ledger):
-    """Second half of a step: rebuild what moved, forces, final kick. Returns (status of the
-    rebuild (neighbours.OK or an overflow), bonds broken)."""
-    dt = params[P_DT]
-    flags = rebuild_flags(s, bd, walls, nb, 0.5 * params[P_SKIN])
+def _rebuild_and_forces(s, bd, walls, mats, bonds, nb, params, ledger, sphere_flag, zeroed):
+    """Rebuild what moved, then the forces of a step. Returns (neighbours.OK or the overflow,
+    bonds broken)."""
+    flags = rebuild_flags(s, bd, walls, nb, 0.5 * params[P_SKIN], sphere_flag)
     if flags != 0:
         res = rebuild(s, bd, walls, nb, flags, params[P_SKIN], params[P_REACH])
         if res != OK:
             return res, 0
         if flags & REBUILD_SPHERES:
             pair_constants(s, nb, mats)
-    nbroken = forces(s, bd, walls, mats, bonds, nb, params, 1, ledger)
-    final_integrate(s, dt)
+    return OK, forces(s, bd, walls, mats, bonds, nb, params, 1, ledger, zeroed)
+
+
+@numba.njit(cache=True)
+def finish_step(s, bd, walls, mats, bonds, nb, params, ledger):
+    """Second half of a step: rebuild what moved, forces, final kick. Returns (status of the
+    rebuild (neighbours.OK or an overflow), bonds broken)."""
+    res, nbroken = _rebuild_and_forces(s, bd, walls, mats, bonds, nb, params, ledger, -1, False)
+    if res != OK:
+        return res, 0
+    final_integrate(s, params[P_DT])
     if bd.x.shape[0] > 0:
-        body_kick(bd, 0.5 * dt)
+        body_kick(bd, 0.5 * params[P_DT])
     return OK, nbroken
 
 
@@ -69,15 +87,28 @@ def run_chunk(s, bd, walls, mats, bonds, nb, params, ledger, nsteps):
     broken, rebuild result): status MIDSTEP means step `steps completed` has drifted but its
     lists overflowed; grow them and call `finish_step`."""
     dt = params[P_DT]
+    half_skin = 0.5 * params[P_SKIN]
+    has_bodies = bd.x.shape[0] > 0
     nbroken = 0
     pair_constants(s, nb, mats)  # masses or materials may have changed between chunks
     for step in range(nsteps):
-        initial_integrate(s, walls, dt)
-        if bd.x.shape[0] > 0:
+        if step == 0:
+            initial_integrate(s, walls, dt)
+            far = -1
+        else:  # the previous step's final kick with this one's first half
+            far = kick_kick_drift_zero(s, walls, dt, half_skin)
+        if has_bodies:
+            if step > 0:
+                body_kick(bd, 0.5 * dt)
             body_kick(bd, 0.5 * dt)
             body_drift(bd, dt)
-        res, nb_step = finish_step(s, bd, walls, mats, bonds, nb, params, ledger)
+        res, nb_step = _rebuild_and_forces(s, bd, walls, mats, bonds, nb, params, ledger, far,
+                                           step > 0)
         if res != OK:
             return step, MIDSTEP, nbroken, res
         nbroken += nb_step
+    if nsteps > 0:
+        final_integrate(s, dt)
+        if has_bodies:
+            body_kick(bd, 0.5 * dt)
     return nsteps, DONE, nbroken, OK

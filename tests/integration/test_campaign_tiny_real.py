@@ -1,7 +1,6 @@
 """The shipped tiny campaign run for real (DEM, resolution "tiny") through a 1-worker pool.
 
-Skipped until `embank_design.impact.runner.run_case` exists. With EMBANK_SLOW_SHORT=1 (CI) only
-the first case runs.
+With EMBANK_SLOW_SHORT=1 (CI) only the first case runs.
 """
 
 import dataclasses
@@ -20,9 +19,6 @@ TINY = Path(__file__).resolve().parents[2] / "data" / "campaigns" / "tiny.toml"
 
 @pytest.mark.slow
 def test_tiny_campaign_runs_for_real_and_resumes(tmp_path):
-    runner = pytest.importorskip("embank_design.impact.runner")
-    if not hasattr(runner, "run_case"):
-        pytest.skip("impact.runner.run_case not written yet")
     campaign = load_campaign(TINY)
     limit = 1 if os.environ.get("EMBANK_SLOW_SHORT") else None
     store = ResultStore(tmp_path / "campaigns" / "tiny.csv")

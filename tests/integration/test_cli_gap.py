@@ -55,15 +55,30 @@ def test_check_short_form(data_dir):
     out = json.loads(res.stdout.strip().splitlines()[-1])
     assert out["trials"] == 4 and "top1_single" in out and "false_positive_rate" in out
     assert (data_dir / "gap" / "check" / "check_surrogate_synthetic.json").is_file()
-    # DESIGN §12: the scores, keyed as named, in data/gap/blind_check.json
+    # DESIGN §12: the scores, keyed as named, in data/gap/blind_check.json: the numbers of the
+    # trials run (the detail file's records, counted again), not just their keys
+    from embank_design.gap.api import BLIND_CHECK_KEYS
+
     short = json.loads((data_dir / "gap" / "blind_check.json").read_text())
-    for k in ("n_trials", "n_dem_trials", "top1_detectable", "wrong_commit_rate", "false_positive_rate",
-              "out_of_library_flagged", "median_shrink", "confusion", "detectability", "model_hash"):
-        assert k in short, k
-    assert short["n_trials"] == 4 and short["n_dem_trials"] == 0
-    assert 0.0 <= short["wrong_commit_rate"] <= 1.0
-    assert set(short["detectability"]) and all("500 kJ" in row for row in short["detectability"].values())
-    assert short["surrogate_cv"]["uphill_penetration_m"]["cv_rms_log"] > 0
+    detail = json.loads((data_dir / "gap" / "check" / "check_surrogate_synthetic.json").read_text())
+    assert len(detail["trials_detail"]) == 4
+    for k in BLIND_CHECK_KEYS:
+        if k != "n_dem_trials":
+            assert short[k] == detail[k], k
+    again = syn.recount(detail)
+    for k in ("top1_detectable", "n_detectable", "wrong_commit_rate", "false_positive_rate"):
+        assert short[k] == pytest.approx(again[k], abs=1e-12), k
+    assert syn.nonzero(short["confusion"]) == again["confusion"]
+    assert short["n_trials"] == 4 and short["n_dem_trials"] == 0 and short["seed"] == 2
+    assert out["top1_single"] == pytest.approx(again["top1_single"], abs=1e-12)
+    # detectability: one row per library effect, each the dose the noise lets one see at 500 kJ
+    assert set(short["detectability"]) == set(detail["detectability"]) and short["detectability"]
+    assert all("500 kJ" in row for row in short["detectability"].values())
+    # the surrogate's own cross-validated error, as cross_validated_error gives it on the campaign
+    from embank_design.gap.surrogate import cross_validated_error
+    cv = cross_validated_error(syn.campaign_table(), "synthetic")
+    for o in ("uphill_penetration_m", "downhill_displacement_m"):
+        assert short["surrogate_cv"][o]["cv_rms_log"] == pytest.approx(cv[o]["cv_rms_log"], rel=1e-9)
     res = runner.invoke(app, ["gap", "check", "--trials", "4", "--seed", "2", "--surrogate", "synthetic",
                               "--data-dir", str(data_dir)])
     assert "DESIGN §10 scores" in res.output and "wrong committed answers" in res.output

@@ -104,3 +104,39 @@ def observations(effects: dict, n: int = 20, scatter: float = 0.1, seed: int = 1
             lf = truth_force_log(np.array([e * 1e3]), np.array([m]), np.array([v]), np.array([size]), effects)
             rows[-1]["impact_force_kN"] = float(np.exp(lf[0] + rng.normal(0, scatter)))
     return pd.DataFrame(rows).astype(str)
+
+
+def recount(summary: dict) -> dict:
+    """A blind check's scores counted again from its per-trial records (`trials_detail`), by
+    their DESIGN §10 definitions: top-1 over the single-effect trials (and over those the noise
+    lets one detect, shift > DETECTABLE_SHIFT noise), false positives over the no-effect trials,
+    wrong commits (an effect named that is not in the truth) over all trials."""
+    from embank_design.gap.check import DETECTABLE_SHIFT
+
+    trials = summary["trials_detail"]
+    single = [r for r in trials if r["kind"] == "one"]
+    none = [r for r in trials if r["kind"] == "none"]
+    det = [r for r in single if r["max_shift_over_noise"] > DETECTABLE_SHIFT]
+
+    def hit(r):
+        return r["best_effect"] == next(iter(r["truth"]))
+
+    def mean(flags):
+        return sum(flags) / len(flags) if flags else None
+
+    confusion = {}
+    for r in single:
+        row = confusion.setdefault(next(iter(r["truth"])), {})
+        row[r["best_effect"] or "none"] = row.get(r["best_effect"] or "none", 0) + 1
+    return {"top1_single": mean([hit(r) for r in single]), "top1_detectable": mean([hit(r) for r in det]),
+            "n_detectable": len(det),
+            "false_positive_rate": mean([r["best_effect"] is not None for r in none]),
+            "wrong_commit_rate": mean([r["best_effect"] is not None and (r["kind"] in ("none", "outside")
+                                                                         or r["best_effect"] not in r["truth"])
+                                       for r in trials]),
+            "confusion": confusion}
+
+
+def nonzero(confusion: dict) -> dict:
+    """A confusion matrix without its zero cells."""
+    return {t: {p: n for p, n in row.items() if n} for t, row in confusion.items() if any(row.values())}

@@ -14,7 +14,7 @@ from embank_design.campaign.grid import GridError, expand, load_campaign
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT = REPO / "data" / "campaigns" / "default.toml"
 TINY = REPO / "data" / "campaigns" / "tiny.toml"
-REFERENCE = Path("/work/shared/data/reference_tests.csv")
+REFERENCE = REPO / "data" / "reference" / "reference_tests.csv"   # the shipped copy
 
 
 @pytest.fixture(scope="module")
@@ -41,15 +41,20 @@ def test_default_contains_the_meano_case(default):
     assert _find(default, 5000, velocity_m_s=31.0), "Meano 5000 kg at 31 m/s missing"
 
 
+# the six cases of the seed's Table 2 (energy and mass as printed)
+TABLE2_PRINTED = [("PFC-T2-1", 8700.0, 1000.0, "cubic"), ("PFC-T2-2", 8700.0, 4000.0, "cubic"),
+                  ("PFC-T2-3", 20000.0, 1000.0, "cubic"), ("PFC-T2-4", 20000.0, 3000.0, "cubic"),
+                  ("PFC-T2-5", 20000.0, 9000.0, "cubic"), ("PFC-T2-6", 8700.0, 8000.0, "spherical")]
+
+
 def _table2_rows():
-    if REFERENCE.is_file():
-        with open(REFERENCE, newline="") as f:
-            rows = [r for r in csv.DictReader(f) if r["test_id"].startswith("PFC-T2-")]
-        return [(r["test_id"], float(r["mass_kg"]), float(r["energy_kJ"]), r["shape"]) for r in rows]
-    # the six cases of the seed's Table 2 (energy and mass as printed)
-    return [("T2-1", 8700, 1000, "cubic"), ("T2-2", 8700, 4000, "cubic"),
-            ("T2-3", 20000, 1000, "cubic"), ("T2-4", 20000, 3000, "cubic"),
-            ("T2-5", 20000, 9000, "cubic"), ("T2-6", 8700, 8000, "spherical")]
+    with open(REFERENCE, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["test_id"].startswith("PFC-T2-")]
+    return [(r["test_id"], float(r["mass_kg"]), float(r["energy_kJ"]), r["shape"]) for r in rows]
+
+
+def test_shipped_reference_rows_are_the_printed_table2():
+    assert _table2_rows() == TABLE2_PRINTED
 
 
 def test_default_contains_all_six_table2_cases(default):

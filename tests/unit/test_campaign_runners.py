@@ -56,7 +56,7 @@ def _rows(path):
 
 
 def test_pool_dask_and_inline_give_identical_rows(tmp_path, campaign):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # a test dependency (pyproject [test]): no skip that would hide its loss
     inline = run_campaign(campaign, ResultStore(tmp_path / "inline.csv"), fake_case, workers=0)
     pool = run_campaign(campaign, ResultStore(tmp_path / "pool.csv"), fake_case, workers=2)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,

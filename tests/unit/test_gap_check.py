@@ -16,13 +16,16 @@ def table():
 def test_short_check_reports_rates(table):
     sur = fit_surrogate(table, "synthetic")
     s = run_check(6, 0, sur, truth_tables=[table])
-    for k in ("top1_single", "top2_single", "false_positive_rate", "confusion", "strength_recovery",
-              "median_shrink_correct", "outside_flagged_unexplained", "targets_met"):
-        assert k in s
-    assert s["n_by_kind"]["one"] >= 2 and s["n_by_kind"]["none"] >= 1
+    assert s["n_by_kind"] == {"one": 4, "two": 1, "none": 1, "outside": 0}
     # no out-of-library rows in this campaign: the 'outside' trial falls back to a library effect
-    assert s["n_by_kind"]["outside"] == 0
-    assert s["top1_single"] >= 0.5  # clean synthetic signatures
+    again = syn.recount(s)
+    for k in ("top1_single", "top1_detectable", "n_detectable", "false_positive_rate", "wrong_commit_rate"):
+        assert s[k] == pytest.approx(again[k], abs=1e-12), k
+    assert syn.nonzero(s["confusion"]) == again["confusion"]
+    # deterministic (seed 0): 3 of the 4 single-effect trials named right (the miss is a weak
+    # strain_rate dose, 0.38, taken for three_d_spreading), no false positive, 1 wrong commit in 6
+    assert s["top1_single"] == 0.75 and s["false_positive_rate"] == 0.0
+    assert s["wrong_commit_rate"] == pytest.approx(1 / 6, abs=1e-12)
 
 
 def test_truth_draws_are_off_grid_and_realistic(table):
@@ -42,11 +45,13 @@ def test_short_form_on_the_committed_tiny_campaign():
     from embank_design.gap.check import load_truth_tables
     from embank_design.gap.surrogate import campaign_csv, load_surrogate
 
-    if not campaign_csv("effects_tiny").is_file():
-        pytest.skip("data/campaigns/effects_tiny.csv not run yet")
+    assert campaign_csv("effects_tiny").is_file()      # shipped: a missing file is a failure, not a skip
     sur = load_surrogate("effects_tiny")
     s = run_check(6, 0, sur, truth_tables=load_truth_tables("effects_tiny"))
-    assert s["trials"] == 6 and s["confusion"]
+    assert s["trials"] == 6 and len(s["trials_detail"]) == 6
+    again = syn.recount(s)
+    for k in ("top1_single", "top1_detectable", "false_positive_rate", "wrong_commit_rate"):
+        assert s[k] == pytest.approx(again[k], abs=1e-12), k
 
 
 def test_truth_draws_take_the_number_of_impacts_asked_for(table):

@@ -24,7 +24,9 @@ def test_planted_effect_is_identified_with_its_strength(sur):
     r = diagnose(obs, sur)
     assert r["best_effect"] == "interface_friction"
     top = r["effects"][0]
-    assert top["strength"] == pytest.approx(0.6, abs=0.25)   # 10 % scatter, 20 tests
+    # 10 % scatter, 20 tests: over observation seeds 0–11 the strength found is 0.567 ± 0.047
+    # (0.48–0.64); seed 1 gives 0.557. 0.1 is ~2 sd of that scatter
+    assert top["strength"] == pytest.approx(0.6, abs=0.1)
     assert r["shrink"]["ratio"] < 0.6                        # held-out gap shrinks by > 40 %
 
 

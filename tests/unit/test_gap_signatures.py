@@ -1,7 +1,5 @@
 """The diagnosis uses every signature column present and says which carried the decision (#13 item 2)."""
 
-import numpy as np
-
 from embank_design.gap.diagnose import diagnose
 from embank_design.gap.observations import normalise
 from embank_design.gap.surrogate import fit_surrogate
@@ -29,7 +27,10 @@ def test_force_carries_a_rate_effect():
     assert r["best_effect"] == "strain_rate"
     assert "impact_force_kN" in r["decisive_columns"]
     shares = {k: g["share"] for k, g in r["column_gains"].items()}
-    assert np.isclose(sum(abs(v) for v in shares.values()), 1.0)
+    # the force carries the largest share of the held-out gain (measured 0.58, penetration 0.38,
+    # downhill 0.03): a rate effect is seen in the force first
+    assert max(shares, key=shares.get) == "impact_force_kN"
+    assert shares["impact_force_kN"] > 0.5
 
 
 def test_the_surrogates_own_cross_validated_error_is_reported_beside_its_noise():

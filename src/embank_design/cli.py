@@ -185,35 +185,64 @@ def build_case(mass, velocity, energy, shape, impact_height, height, base_width,
         fail(str(e))
 
 
+def first_run_notes(case, mats) -> list[str]:
+    """What a first `simulate` spends its minutes on (kernel compilation, the embankment's build),
+    said before it starts, when the caches do not hold them yet."""
+    from embank_design.dem.kernel_cache import cache_dir as kernel_cache
+    from embank_design.embankment.cache import build_key, cache_dir as build_cache
+
+    notes = []
+    kdir = kernel_cache()
+    if not any(kdir.glob("*.nbi")):
+        notes.append(f"first run of this solver version: compiling the solver kernels (about a minute; "
+                     f"once, cached in {kdir})")
+    bpath = build_cache() / f"{build_key(case.embankment, case.seed, mats)}.npz"
+    if not bpath.is_file():
+        notes.append(f"building this embankment layer by layer as in the field (1-2 minutes at resolution "
+                     f"'{case.embankment.resolution}'; once per geometry, resolution and seed, cached in "
+                     f"{bpath.parent}, $EMBANK_CACHE_DIR)")
+    return notes
+
+
 @app.command("simulate")
 def simulate_command(
     mass: Annotated[Optional[float], typer.Option(help="Block mass [kg]")] = None,
     velocity: Annotated[Optional[float], typer.Option(help="Block speed at impact [m/s]")] = None,
     energy: Annotated[Optional[float], typer.Option(help="Block kinetic energy [kJ] (with mass or velocity)")] = None,
     shape: Annotated[str, typer.Option(help="Block shape: cubic or spherical")] = "cubic",
-    impact_height: Annotated[float, typer.Option(help="Block centre height above the base [m]")] = 3.0,
+    impact_height: Annotated[float, typer.Option(help="Block centre height above the base [m] (default 3.0, the Meano test's impact point; `size` assumes 2.0 m when no trajectory study is given)")] = 3.0,
     height: Annotated[float, typer.Option(help="Embankment height [m]")] = 4.2,
     base_width: Annotated[float, typer.Option(help="Embankment base width [m]")] = 5.0,
-    face_angle: Annotated[float, typer.Option(help="Uphill and downhill face angle [deg]")] = 67.0,
+    face_angle: Annotated[float, typer.Option(help="Uphill and downhill face angle [deg] (default 67, the Meano test section's)")] = 67.0,
     unreinforced: Annotated[bool, typer.Option("--unreinforced", help="No geogrids")] = False,
     resolution: Annotated[str, typer.Option(help="Disk-size preset: tiny, campaign, paper")] = "campaign",
     effect: Annotated[Optional[list[str]], typer.Option(help="Unmodelled effect NAME=STRENGTH (repeatable)")] = None,
     seed: Annotated[int, typer.Option(help="Packing seed")] = 0,
     max_time: Annotated[float, typer.Option(help="Longest simulated impact time [s]")] = 5.0,  # config.DEFAULT_MAX_TIME_S
-    slice_model: Annotated[str, typer.Option(help="3D block on the 2D slice (DESIGN §2): B equivalent block, "
-                                                  "C side-shear slice")] = "B",
+    slice_model: Annotated[str, typer.Option(help="How the 3D block loads the 2D slice: B equivalent block, "
+                                                  "C side-shear slice, D spreading slice")] = "B",
     slice_parameter: Annotated[Optional[float], typer.Option(
-        help="kappa for B [2, 20], psi for C [0.3, 3] (default: the calibrated value)")] = None,
+        help="kappa for B [2, 20], psi for C [0.3, 3], spreading angle alpha_deg for D [5, 60] (default: the calibrated value)")] = None,
     block_density: Annotated[float, typer.Option(help="Block density [kg/m³] (the seed's Meano block: 3120)")] = 2650.0,
     out: Annotated[Optional[str], typer.Option(help="Folder for pictures and the snapshot")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the outputs as one JSON object")] = False,
 ) -> None:
-    """Simulate one block impact on an embankment and print the measured outputs (DESIGN §6)."""
+    """Simulate one block impact on an embankment and print the measured outputs.
+
+    The first run compiles the solver (about a minute) and builds the embankment (1-2 minutes at
+    campaign resolution); both are cached, so later runs of the same section take seconds."""
     import json
 
     case = build_case(mass, velocity, energy, shape, impact_height, height, base_width, face_angle,
                       unreinforced, resolution, effect, seed, max_time, slice_model=slice_model,
                       slice_parameter=slice_parameter, block_density=block_density)
+    if out:
+        from embank_design.files import check_out_dir
+
+        try:
+            check_out_dir(out)
+        except ValueError as exc:
+            fail(str(exc))
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -233,9 +262,11 @@ def simulate_command(
     err.print(f"slice model {case.slice_model} ({SLICE_MODELS[case.slice_model][0]} = "
               f"{sb.slice_parameter:.3g}): {sb.mass_per_m_kg:.0f} kg/m, size {sb.size_m:.2f} m, slice width "
               f"{sb.width_m:.2f} m; material set '{mats.name}': fill {status['fill']}; structure {status['structure']}")
+    for note in first_run_notes(case, mats):
+        err.print(note, markup=False)
     with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=err,
                   transient=True) as bar:
-        task = bar.add_task("starting", total=1.0)
+        task = bar.add_task("loading the solver kernels (compiling them on a first run)", total=1.0)
         run = run_impact(case, progress=lambda f, text: bar.update(task, completed=f, description=text))
     if out:
         from embank_design.impact.pictures import write_pictures
@@ -415,6 +446,9 @@ def _campaign_open(name: str, data_dir: Optional[str]):
         return load_campaign(spec, cname), ResultStore(csv_path)
     except (FileNotFoundError, GridError) as exc:
         fail(str(exc))
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        fail(f"campaign={name!r} is not a readable campaign spec (TOML, e.g. data/campaigns/tiny.toml): "
+             f"{type(exc).__name__}: {str(exc).splitlines()[0][:120]}")
 
 
 @campaign_app.command("run")
@@ -643,11 +677,18 @@ def fit_command(
 @app.command("charts")
 def charts_command(
     out: Annotated[str, typer.Option(help="Directory for the charts (PNG, SVG and the numbers beside each).")] = "charts",
-    data: Annotated[str, typer.Option(help="Design-basis directory (campaigns/, laws.json, validation/, snapshots/).")] = "data",
+    data_dir: Annotated[Optional[str], typer.Option(help="Design-basis directory (campaigns/, laws.json, validation/, snapshots/; default: the repository's data/, else the copy shipped in the package).")] = None,
 ) -> None:
-    """Regenerate the design charts of DESIGN §9 from data/ alone (no DEM run)."""
+    """Regenerate the design charts from the design basis alone (no DEM run)."""
+    from embank_design.files import check_out_dir
     from embank_design.plots.charts import make_charts
+    from embank_design.plots.inputs import MissingInput, resolve_data_dir
 
+    try:
+        data = resolve_data_dir(data_dir)
+        check_out_dir(out)
+    except (MissingInput, ValueError) as exc:
+        fail(str(exc))
     typer.echo(f"charts from {data}/ into {out}/")
     for oc in make_charts(data, out):
         if oc.skipped:
@@ -668,22 +709,26 @@ def report_command(
     velocity: Annotated[Optional[float], typer.Option(help="Block speed at impact [m/s].")] = None,
     shape: Annotated[Optional[str], typer.Option(help="Block shape: cubic | spherical.")] = None,
     impact_height: Annotated[Optional[float], typer.Option(help="Passing height above the base from a trajectory study [m].")] = None,
-    data: Annotated[str, typer.Option(help="Design-basis directory.")] = "data",
+    data_dir: Annotated[Optional[str], typer.Option(help="Design-basis directory (default: the repository's data/, else the copy shipped in the package).")] = None,
 ) -> None:
     """A design report a road/rail authority can read: HTML (one offline file) and/or PDF."""
     from embank_design.config import SpecError
     from embank_design.plots.inputs import MissingInput
     from embank_design.report.build import FORMATS, make_report
+    from embank_design.report.render import PdfEngineMissing
 
     if format not in FORMATS:
         fail(f"format={format!r} is not one of {', '.join(FORMATS)}")
     if energy is not None and not 0.0 < energy <= 1.0e5:
         fail(f"energy={energy:g} kJ is outside the valid range (0, 100000] kJ")
-    typer.echo(f"report for E_k = {energy if energy is not None else 'site file'} kJ, site {site or '(none)'}, "
-               f"format {format}, into {out}/")
+    def announce(data):
+        typer.echo(f"report for E_k = {energy if energy is not None else 'site file'} kJ, site {site or '(none)'}, "
+                   f"format {format}, design basis {data}, into {out}/")
+
     try:
-        paths = make_report(energy, out, format, site, data, mass, velocity, shape, impact_height)
-    except (SpecError, MissingInput) as exc:
+        paths = make_report(energy, out, format, site, data_dir, mass, velocity, shape, impact_height,
+                            announce=announce)
+    except (SpecError, MissingInput, PdfEngineMissing) as exc:
         fail(str(exc))
     for p in paths:
         typer.echo(f"  wrote {p}")

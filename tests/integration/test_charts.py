@@ -68,11 +68,14 @@ def fixture_basis(data_dir: Path) -> dict:
     return laws
 
 
+@pytest.mark.filterwarnings("error::DeprecationWarning", "error::FutureWarning")
 def test_charts_write_png_svg_and_numbers(tmp_path):
+    # pandas' deprecation warnings (groupby keys of one column, fillna with a str on floats) are
+    # errors here: plots/inputs.py and plots/energy.py raised them (issue 25 item 14)
     data = tmp_path / "data"
     fixture_basis(data)
     out = tmp_path / "charts"
-    res = CliRunner().invoke(app, ["charts", "--data", str(data), "--out", str(out)])
+    res = CliRunner().invoke(app, ["charts", "--data-dir", str(data), "--out", str(out)])
     assert res.exit_code == 0, res.output
     for name in ("displacement_vs_energy", "response_vs_energy_by_sph", "critical_energy_vs_sph",
                  "validation_parity", "section_meano"):
@@ -109,7 +112,8 @@ def test_chart_numbers_are_the_input_data(tmp_path, no_shipped_basis):
 
 
 def test_missing_inputs_are_skipped_with_a_line_naming_them(tmp_path, no_shipped_basis):
-    res = CliRunner().invoke(app, ["charts", "--data", str(tmp_path / "empty"),
+    (tmp_path / "empty" / "campaigns").mkdir(parents=True)   # a design-basis folder not filled yet
+    res = CliRunner().invoke(app, ["charts", "--data-dir", str(tmp_path / "empty"),
                                    "--out", str(tmp_path / "c")])
     assert res.exit_code == 0, res.output
     assert "skipped displacement_vs_energy" in res.output and "campaigns" in res.output
@@ -135,3 +139,25 @@ def test_law_lines_read_the_design_basis(tmp_path):
     assert lines and {ln.output for ln in lines} == set(inputs.OUTPUTS)
     crit = inputs.critical_energies(laws)
     assert (crit["status"] == "bracketed").any()
+
+
+@pytest.mark.parametrize("where", ["nonexistent", "no_basis"])
+def test_asking_for_a_data_dir_that_is_not_there_exits_2_with_one_line(tmp_path, where):
+    d = tmp_path / where
+    if where == "no_basis":
+        d.mkdir()
+    res = CliRunner().invoke(app, ["charts", "--data-dir", str(d), "--out", str(tmp_path / "c")])
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "data_dir=" in lines[0] and str(d) in lines[0], lines
+
+
+@pytest.mark.parametrize("out", ["/proc/x", "FILE"])
+def test_an_output_folder_that_cannot_be_written_exits_2_before_the_work(tmp_path, out):
+    if out == "FILE":
+        out = str(tmp_path / "a_file")
+        (tmp_path / "a_file").write_text("x")
+    res = CliRunner().invoke(app, ["charts", "--out", out])
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and f"out={out!r}" in lines[0], lines

@@ -49,7 +49,7 @@ def test_html_is_one_offline_file(tmp_path):
     fixture_basis(data)
     # 1500 kJ: E_d = 1926 kJ is inside the fixture basis (up to 2000 kJ; beyond it `size` exits 2)
     res = CliRunner().invoke(app, ["report", "--energy", "1500", "--site", str(REPO / "data/sites/example.toml"),
-                                   "--format", "html", "--data", str(data), "--out", str(tmp_path / "r")])
+                                   "--format", "html", "--data-dir", str(data), "--out", str(tmp_path / "r")])
     assert res.exit_code == 0, res.output
     text = (tmp_path / "r" / "report.html").read_text()
     assert text.count("data:image/png;base64,") >= 4  # section, parity and the marked charts

@@ -111,8 +111,10 @@ def design_blocks(inp, families: dict) -> tuple[list[DesignBlock], list[str]]:
             else:
                 blocks.append(b)
     if not blocks:   # no basis block reaches this energy at a covered speed: the nearest in speed
-        v_mid = {b: abs(math.log(b.design_velocity_m_s / 20.0)) for b in out_of_range}
-        blocks = [min(out_of_range, key=v_mid.get)]
+        def off(b: DesignBlock) -> float:
+            lo, hi = b.fam_entry["ranges"]["velocity_m_s"]
+            return max(lo / b.design_velocity_m_s, b.design_velocity_m_s / hi)
+        blocks = [min(out_of_range, key=off)]
         out_of_range = [b for b in out_of_range if b is not blocks[0]]
     masses = ", ".join(sorted({f"{b.mass_kg * f.mass_factor / 1e3:g} t" for b in blocks}, key=lambda t: float(t[:-2])))
     notes.insert(0, f"mass not given: the section is sized for every block of the design basis at this energy "

@@ -45,8 +45,7 @@ def plot_response_vs_energy(ax: Axes, points: pd.DataFrame, lines: list[LawLine]
     by : grouping columns, e.g. ("mass_kg", "shape") or ("sp_over_h",)
     mark : optional {"energy_kJ", "value_m", "upper_m", "label"} of this design, drawn in red
     """
-    groups = sorted(points.groupby(list(by)).groups) if len(points) else []
-    groups = [k if isinstance(k, tuple) else (k,) for k in groups]
+    groups = sorted({tuple(k) for k in points[list(by)].itertuples(index=False, name=None)}) if len(points) else []
     e_max = float(points["energy_kJ"].max()) if len(points) else 1.0
     # limit-state runs (collapsed: block not stopped or the section destroyed) are drawn as
     # crosses, and the axis is scaled on the runs that held: a destroyed face reads a "footprint"

@@ -20,6 +20,7 @@ Formats read here (written by other parts of the tool):
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -36,6 +37,40 @@ OUTPUT_LABELS = {
 
 class MissingInput(LookupError):
     """An input file that a chart or a report section needs does not exist (yet)."""
+
+
+def packaged_data_dir() -> Path:
+    """The design basis the report and the charts need, shipped inside the package
+    (`embank_design/basis/data/`, the same files as the repository's data/)."""
+    return Path(str(resources.files("embank_design") / "basis" / "data"))
+
+
+REPORT_INPUTS = ("laws.json", "campaigns", "validation/latest.json", "gap", "calibration/calibration.json")
+
+
+def resolve_data_dir(explicit: str | Path | None = None) -> Path:
+    """The design-basis directory: `explicit` (which must hold the design basis, else
+    MissingInput), else $EMBANK_DATA_DIR, else the repository's data/ when running from a
+    checkout, else the copy shipped in the package. Never the current directory: the report
+    must read the same data wherever it is run from."""
+    if explicit is None:
+        from embank_design.campaign.paths import DATA_DIR_ENV, _REPO_DATA
+
+        env = os.environ.get(DATA_DIR_ENV)
+        if env:
+            explicit = env
+        elif (_REPO_DATA.parent / "pyproject.toml").is_file() and (_REPO_DATA / "laws.json").is_file():
+            return _REPO_DATA
+        else:
+            return packaged_data_dir()
+    p = Path(explicit)
+    if not p.is_dir():
+        raise MissingInput(f"data_dir={str(p)!r} is not a directory; valid: a design-basis directory "
+                           f"holding {', '.join(REPORT_INPUTS)} (default: the one shipped in the package)")
+    if not (p / "laws.json").is_file() and not (p / "campaigns").is_dir():
+        raise MissingInput(f"data_dir={str(p)!r} holds no design basis (neither laws.json nor campaigns/); "
+                           f"valid: a directory holding {', '.join(REPORT_INPUTS)}")
+    return p
 
 
 def campaign_files(data_dir: Path) -> list[Path]:
@@ -76,7 +111,7 @@ def design_rows(table: pd.DataFrame) -> pd.DataFrame:
     if "impact_number" in table:
         keep &= (pd.to_numeric(table["impact_number"], errors="coerce").fillna(1) == 1).to_numpy()
     if "effects" in table:
-        keep &= table["effects"].fillna("").astype(str).str.strip().isin(("", "nan")).to_numpy()
+        keep &= table["effects"].astype(object).fillna("").astype(str).str.strip().isin(("", "nan")).to_numpy()
     rows = table[keep].copy()
     for col in ("collapsed", "block_stopped"):
         if col in rows:

@@ -15,7 +15,8 @@ from embank_design.plots.section import plot_section
 from embank_design.plots.sizing_source import load_basis, sizing_function
 from embank_design.report.context import build_context
 from embank_design.report.provenance import provenance_rows, read_json
-from embank_design.report.render import png_data_uri, render_html, write_pdf
+from embank_design.files import check_out_dir
+from embank_design.report.render import pdf_engine, png_data_uri, render_html, write_pdf
 from embank_design.report.site import Site, load_site
 
 FORMATS = ("html", "pdf", "both")
@@ -102,13 +103,24 @@ def _energy_grid(energy_kJ: float):
 
 
 def make_report(energy_kJ: float | None, out_dir: Path, fmt: str = "html", site_path: Path | None = None,
-                data_dir: Path = Path("data"), mass_kg: float | None = None, velocity_m_s: float | None = None,
-                shape: str | None = None, impact_height_m: float | None = None) -> list[Path]:
-    """Write report.html and/or report.pdf in `out_dir`; return the paths written."""
+                data_dir: Path | None = None, mass_kg: float | None = None, velocity_m_s: float | None = None,
+                shape: str | None = None, impact_height_m: float | None = None,
+                announce=None) -> list[Path]:
+    """Write report.html and/or report.pdf in `out_dir`; return the paths written. `data_dir`
+    None = the repository's data/ or the copy shipped in the package (`inputs.resolve_data_dir`).
+    Every input, the output folder and the PDF engine are checked before any work is done."""
     if fmt not in FORMATS:
         raise SpecError(f"format={fmt!r} is not one of {', '.join(FORMATS)}")
-    data_dir = Path(data_dir)
+    data_dir = inputs.resolve_data_dir(data_dir)
     site = site_for(site_path, energy_kJ, mass_kg, velocity_m_s, shape, impact_height_m)
+    try:
+        out_dir = check_out_dir(out_dir)
+    except ValueError as exc:
+        raise SpecError(str(exc)) from None
+    if fmt in ("pdf", "both"):
+        pdf_engine()
+    if announce is not None:   # inputs are good: say what is being made
+        announce(data_dir)
     laws, laws_file = load_basis(data_dir)
     sizing = size_for_site(site, data_dir)
     data = ch.ChartData.load(data_dir)
@@ -139,8 +151,6 @@ def make_report(energy_kJ: float | None, out_dir: Path, fmt: str = "html", site_
                         provenance=provenance_rows(__version__, date, laws_file, laws, camp_files, data_dir),
                         date=date, multi_impact_basis=multi, version=__version__)
     html = render_html(ctx)
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     if fmt in ("html", "both"):
         p = out_dir / "report.html"

@@ -35,11 +35,24 @@ def render_html(context: dict, template_dir: Path = TEMPLATE_DIR) -> str:
     return env.get_template(REPORT_TEMPLATE).render(css=css, **context)
 
 
-def write_pdf(html: str, path: Path) -> Path:
-    """PDF from the report HTML (WeasyPrint; A4, page numbers and title block from the CSS)."""
+class PdfEngineMissing(RuntimeError):
+    """WeasyPrint (the PDF engine) or the system libraries it needs (Pango) cannot be loaded."""
+
+
+def pdf_engine():
+    """The weasyprint module, or PdfEngineMissing in one line saying how to get it."""
     try:
         import weasyprint
-    except ImportError as e:  # pragma: no cover
-        raise RuntimeError("PDF output needs WeasyPrint: pip install 'embank-design[pdf]'") from e
-    weasyprint.HTML(string=html, base_url=str(TEMPLATE_DIR)).write_pdf(str(path))
+    except (ImportError, OSError) as e:
+        first = (str(e).splitlines() or [type(e).__name__])[0][:160]
+        raise PdfEngineMissing(
+            f"format=pdf needs the PDF engine WeasyPrint, which cannot be loaded ({first}): "
+            "pip install weasyprint (and the Pango library: apt-get install libpango-1.0-0 "
+            "libpangoft2-1.0-0), or use --format html") from None
+    return weasyprint
+
+
+def write_pdf(html: str, path: Path) -> Path:
+    """PDF from the report HTML (WeasyPrint; A4, page numbers and title block from the CSS)."""
+    pdf_engine().HTML(string=html, base_url=str(TEMPLATE_DIR)).write_pdf(str(path))
     return Path(path)

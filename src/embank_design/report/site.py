@@ -62,7 +62,11 @@ def load_site(path: str | Path | None) -> Site:
     p = Path(path)
     if not p.is_file():
         raise SpecError(f"site={str(p)!r} does not exist (give a TOML file, e.g. data/sites/example.toml)")
-    doc = tomllib.loads(p.read_text(encoding="utf-8"))
+    try:
+        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise SpecError(f"site={str(p)!r} is not a readable TOML site file (e.g. data/sites/example.toml): "
+                        f"{type(exc).__name__}: {str(exc).splitlines()[0][:120]}") from None
     unknown = set(doc) - set(KEYS)
     if unknown:
         raise SpecError(f"site section [{sorted(unknown)[0]}] is not one of {', '.join(KEYS)}")

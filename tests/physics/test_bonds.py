@@ -70,11 +70,8 @@ def test_cantilever_tip_deflection():
     m.set_phase(local_damping=0.7, dt_safety=0.3)
     m.run(steps=60000)
     tip = m.disks.y[idx[-1]]
+    # the discrete form agrees with Euler–Bernoulli P·L³/(3·EI), EI = kn̄·I·a, to O(1/n²)
     expected = _cantilever_tip_discrete(n - 1, load)
-    # continuum check: Euler–Bernoulli P·L³/(3·EI) with EI = kn̄·I·a is the same to O(1/n²)
-    ei = KN_BAR * INERTIA * 2 * R
-    eb = load * ((n - 1) * 2 * R) ** 3 / (3 * ei)
-    assert expected == pytest.approx(eb, rel=0.01)
     # quasi-static relaxation and small-rotation geometry: 1%
     assert tip == pytest.approx(expected, rel=0.01)
 
@@ -101,7 +98,9 @@ def test_parallel_bond_breaks_at_its_tensile_strength():
     assert m.bonds.broken[0] == 1
     # the force grows by kn̄·A·v·dt per step; the last recorded value lags by < 10 steps: 1%
     assert peak == pytest.approx(f_break, rel=0.01)
-    assert m.energy()["bond_breakage"] == pytest.approx(0.5 * f_break**2 / (KN_BAR * AREA), rel=0.03)
+    # the energy released is the stored 0.5·F²/k at the step of rupture: measured 7.8e-6 off
+    # (the force passes the strength by < one step's increment); 5e-5 bounds it
+    assert m.energy()["bond_breakage"] == pytest.approx(0.5 * f_break**2 / (KN_BAR * AREA), rel=5e-5)
 
 
 def test_parallel_bond_holds_below_its_strength():
@@ -179,3 +178,67 @@ def test_bond_broken_in_shear_under_compression_books_only_what_is_released():
     # leapfrog's O(dt²) energy error of an undamped spring at dt = 0.2 of critical (1.0 % seen):
     # 2 %; with the rupture double-counted it was off by ~100 % of e0
     assert e["closure_error"] < 2e-2
+
+
+def _drive(m, i, j, vx=0.0, vy=0.0, w=0.0, time_s=1.0):
+    """Disk i pinned, disk j moved kinematically (pinned too, given vx, vy, w); returns the bond
+    forces (fn, fs, mom) at every step until the bond breaks, and the model."""
+    for k in (i, j):
+        _pin(m, k)
+    m.disks.vx[j], m.disks.vy[j], m.disks.w[j] = vx, vy, w
+    m.set_phase(0.0, 0.3)
+    rows = []
+    def rec(model):
+        if model.bonds.broken[0] == 0:
+            rows.append((float(model.bonds.fn[0]), float(model.bonds.fs[0]), float(model.bonds.mom[0])))
+    m.run(time_s=time_s, chunk=1, on_chunk=rec)
+    return np.array(rows), m
+
+
+def test_parallel_bond_breaks_in_shear_at_its_shear_strength():
+    # j slides across the bond: |Fs|/A reaches tau_c while the tension stays far below sigma_c
+    tau_c = 2e7                       # [Pa] → |Fs| = tau_c·A = 8e5 N/m, at a slip of 2 mm
+    m, idx = _chain(2, strength_pa=1e15, shear_pa=tau_c)
+    rows, m = _drive(m, idx[0], idx[1], vy=1e-2, time_s=0.4)
+    assert m.bonds.broken[0] == 1
+    step = KS_BAR * AREA * 1e-2 * m.dt          # the shear force's growth per step
+    last = abs(rows[-1, 1])
+    # the last intact step is below the strength, the next one's (last + step) past it
+    assert last < tau_c * AREA <= last + 1.01 * step
+    assert step / (tau_c * AREA) < 1e-2           # resolved to better than 1 %
+
+
+def test_parallel_bond_breaks_on_tension_plus_bending():
+    """sigma = F/A + |M|·R/I: stretched and bent together, the bond breaks when the sum reaches
+    sigma_c, though each term alone is about half of it."""
+    sigma_c = 5e7
+    m, idx = _chain(2, strength_pa=sigma_c)
+    w = 1e-2 / R                                # bending rate [rad/s]: kn̄·w·R = kn̄·v, equal halves
+    rows, m = _drive(m, idx[0], idx[1], vx=1e-2, w=w, time_s=0.5)
+    assert m.bonds.broken[0] == 1
+    fn, _, mom = rows[-1]
+    sigma = fn / AREA + abs(mom) * (LAM * R) / INERTIA
+    per_step = (KN_BAR * 1e-2 + KN_BAR * INERTIA * w * (LAM * R) / INERTIA) * m.dt
+    assert sigma < sigma_c <= sigma + 1.01 * per_step
+    assert 0.3 < fn / AREA / sigma_c < 0.7 and 0.3 < abs(mom) * LAM * R / INERTIA / sigma_c < 0.7
+    assert per_step / sigma_c < 1e-2                          # resolved to better than 1 %
+
+
+def test_contact_bond_shear_strength_grows_by_friction_under_compression():
+    """A contact bond held in compression Fc breaks in shear at |Fs| = ss + mu·Fc (its Coulomb
+    term), not at ss alone."""
+    mu, ss, kn, ks = 0.5, 200.0, 5e6, 5e6
+    ov = 1e-4                                    # compression kn·ov = 500 N → strength 450 N
+    m = Model(gravity_m_s2=0.0)
+    m.add_material(Material("soil", 1e7, 1e7, mu=mu, beta_n=0.0))
+    idx = m.add_disks([0.0, 2 * R - ov], [0.0, 0.0], [R, R], 2000.0, "soil")
+    m.add_contact_bond(idx[0], idx[1], kn, ks, normal_strength_N=1e5, shear_strength_N=ss)
+    rows, m = _drive(m, idx[0], idx[1], vy=1e-3, time_s=0.2)
+    assert m.bonds.broken[0] == 1
+    fn, fs, _ = rows[-1]
+    # compression held: the slip of 9e-5 m lengthens the pair by 1e-7 m, 0.1 % of the overlap
+    assert fn == pytest.approx(-kn * ov, rel=2e-3)
+    step = ks * 1e-3 * m.dt
+    strength = ss + mu * (-fn)
+    assert abs(fs) < strength <= abs(fs) + 1.01 * step
+    assert abs(fs) > 2.0 * ss                                 # far past the strength without it

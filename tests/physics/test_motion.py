@@ -44,19 +44,27 @@ def _collide(beta_n: float, dt_safety: float = 0.02):
 
 def test_two_disk_collision_duration_and_elastic_rebound():
     duration, e, m_star, k = _collide(beta_n=0.0)
-    # the contact is resolved to one step (~1/150 of its duration): 2% covers the sampling
-    assert duration == pytest.approx(math.pi * math.sqrt(m_star / k), rel=0.02)
+    # the contact is resolved to one step (~1/150 of its duration), but its start and end are
+    # both seen at the first step past them, so the two lags cancel but for the step's phase:
+    # measured 5.1e-4; 2e-3 bounds it
+    assert duration == pytest.approx(math.pi * math.sqrt(m_star / k), rel=2e-3)
     assert e == pytest.approx(1.0, abs=1e-3)  # undamped: energy conserving to O(dt²)
 
 
 @pytest.mark.parametrize("beta", [0.05, 0.2, 0.5])
-def test_two_disk_restitution_from_damping_ratio(beta):
+def test_two_disk_restitution_and_duration_from_damping_ratio(beta):
     duration, e, m_star, k = _collide(beta_n=beta)
     expected = math.exp(-beta * math.pi / math.sqrt(1.0 - beta**2))
     # linear dashpot, no tension clamp: the closed form holds to the time-step error (~1%);
     # the contact ends where the spring force returns to zero, not the total force, hence 3%
     assert e == pytest.approx(expected, rel=0.03)
-
+    # a linear spring-dashpot with no tension clamp leaves where the overlap returns to zero,
+    # half a damped period later: pi/omega_d, omega_d = sqrt(k/m*)·sqrt(1 − beta²). Measured
+    # −1.8e-3, −2.0e-3, −2.1e-3 (beta 0.05, 0.2, 0.5): the dashpot reads the velocity of the
+    # previous half step (first order in dt, as the ledger's dashpot term, test_energy.py); 3e-3
+    assert duration == pytest.approx(math.pi / (math.sqrt(k / m_star) * math.sqrt(1.0 - beta**2)), rel=3e-3)
+    if beta >= 0.2:   # far from the undamped pi·sqrt(m*/k): the test sees the damping's effect
+        assert abs(duration / (math.pi * math.sqrt(m_star / k)) - 1.0) > 5 * 3e-3
 
 def _slide(theta_deg: float, mu: float, t_end: float = 0.6):
     """A rigid row of 5 disks (a clump) released on an incline wall; returns (time, distance)."""
@@ -100,5 +108,6 @@ def test_block_slides_with_closed_form_acceleration(theta_deg):
     ts, ds, m = _slide(theta_deg, mu)
     a = 2.0 * np.polyfit(ts, ds, 2)[0]
     expected = 9.81 * (math.sin(th) - mu * math.cos(th))
-    # rigid sliding, Coulomb cap reached at every contact; 2% covers the start-up transient
-    assert a == pytest.approx(expected, rel=0.02)
+    # rigid sliding, the Coulomb cap reached at every contact from the first record on: the
+    # distance is exactly quadratic (measured 8e-12 and 2.5e-12 off); 1e-9 is round-off room
+    assert a == pytest.approx(expected, rel=1e-9)

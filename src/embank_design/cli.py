@@ -753,9 +753,9 @@ def gap_diagnose_command(
     out: Annotated[Optional[str], typer.Option(help="Folder for the JSON and the charts")] = None,
     data_dir: Annotated[Optional[str], typer.Option(help="Data directory (campaigns/, gap/)")] = None,
     save: Annotated[bool, typer.Option(help="Also write data/gap/NAME.json (read by the report)")] = True,
-    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object (DESIGN §12)")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object")] = False,
 ) -> None:
-    """Diagnose the gap between the simulator and observed impacts (DESIGN §10)."""
+    """Diagnose the gap between the simulator and observed impacts."""
     import json
 
     from embank_design.config import SpecError

@@ -39,7 +39,41 @@ def installed(tmp_path_factory):
     return root, target
 
 
-def test_installed_outside_the_repo_gives_the_same_report_sections(installed, tmp_path):
+@pytest.fixture(scope="module")
+def repo_report(tmp_path_factory) -> str:
+    """The README's report at 3000 kJ, run in the repository (HTML)."""
+    out = tmp_path_factory.mktemp("repo_report")
+    res = runner.invoke(app, ["report", "--energy", "3000", "--format", "html", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    return (out / "report.html").read_text()
+
+
+def visible_text(html: str) -> str:
+    import html as h
+
+    t = re.sub(r"<style.*?</style>", "", html, flags=re.S)
+    t = re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", t)
+    return " ".join(h.unescape(re.sub(r"<[^>]+>", " ", t)).split())
+
+
+def test_the_report_names_the_governing_block_and_flags_the_critical_energy_bound(repo_report):
+    text = visible_text(repo_report)
+    assert "Governing design block 4.9 t cubic" in text                     # item 1
+    assert "Design energy ≤ lower 95 % bound of E_crit" in text             # item 2
+    assert "verdict-attention" in repo_report and "PASSES the computed checks, but needs attention" in text
+    assert "Why this height" in text                                          # item 4
+
+
+def test_the_report_has_no_internal_references_nor_python_literals(repo_report):
+    text = visible_text(repo_report)
+    assert "§" not in text
+    assert not re.search(r"\bseed\b(?!s)", text.replace("packing seed", "")), re.findall(r".{40}\bseed\b.{40}", text)
+    assert not re.search(r"\b(True|False|None)\b", text), re.findall(r".{40}\b(?:True|False)\b", text)
+    assert "Oggeri, Vinai & Ronco" in text
+    assert "What was checked" in text and "What it means for this design" in text
+
+
+def test_installed_outside_the_repo_gives_the_same_report_sections(installed, repo_report):
     root, target = installed
     assert (target / "embank_design" / "basis" / "data" / "validation" / "latest.json").is_file()
     assert not (target / "embank_design" / "basis" / "data" / "laws.json").is_symlink()
@@ -50,9 +84,7 @@ def test_installed_outside_the_repo_gives_the_same_report_sections(installed, tm
                              text=True, timeout=600)
     assert outside.returncode == 0, outside.stderr
     assert "basis/data" in outside.stdout                 # it says which design basis it read
-    res = runner.invoke(app, ["report", "--energy", "3000", "--format", "html", "--out", str(tmp_path / "r")])
-    assert res.exit_code == 0, res.output
-    in_repo = (tmp_path / "r" / "report.html").read_text()
+    in_repo = repo_report
     out_html = (root / "r" / "report.html").read_text()
     assert sections(out_html) == sections(in_repo)
     for needle in ("Validation status", "Sim-to-real gap", "MEANO-2"):

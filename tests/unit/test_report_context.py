@@ -162,9 +162,34 @@ def test_the_blind_check_is_summarised_in_the_gap_section_and_is_not_a_diagnosis
              "wrong_commit_rate": 0.1, "false_positive_rate": 0.05, "out_of_library_flagged": 1.0,
              "median_shrink": 0.61}
     text = gap_block([("reference_tests_measured", {"best_effect": None, "shrink": {}})], blind)["text"]
-    assert "on 120 surrogate trials: top-1 0.82" in text and "fresh DEM" not in text and not text.endswith(".")
+    assert "on 120 surrogate trials with a hidden effect: it named the right effect in 82% of the 17" in text
+    assert "fresh DEM" not in text and not text.endswith(".")
     dem = dict(blind, n_trials=20, n_dem_trials=20, top1_detectable=0.5, n_detectable=4)
     text = gap_block([("reference_tests_measured", {"best_effect": None, "shrink": {}})],
                      dict(blind, n_dem_trials=20, dem=dem))["text"]
-    assert "on 120 surrogate trials: top-1 0.82" in text
-    assert "On 20 trials whose observations are fresh DEM runs: top-1 0.50 on the 4 detectable" in text
+    assert "on 120 surrogate trials" in text
+    assert "On 20 trials whose observations are fresh DEM runs: it named the right effect in 50% of the 4" in text
+
+
+def test_the_gap_section_says_what_was_checked_found_and_means_for_the_design():
+    from embank_design.report.context import gap_block
+
+    doc = {"kind": "simulated_peer", "best_effect": None, "verdict": "none", "shrink": {},
+           "where": [{"output": "uphill_penetration_m", "regime": "all", "n": 7,
+                      "mean_relative_residual": -0.44, "inside_noise": False}]}
+    text = gap_block([("reference_tests_simulated_peer", doc)])["text"]
+    for part in ("What was checked", "What it found", "What it means for this design",
+                 "under-predicts the penetration by 44%", "beyond the model's scatter",
+                 "none of the library's unmodelled effects explains it"):
+        assert part in text, part
+
+
+def test_the_report_speaks_to_stakeholders_no_internal_references_nor_python_literals():
+    from embank_design.report.fmt import plain_all
+
+    ctx = plain_all({"rows": [["Slice model (DESIGN §2)", "MEANO-2 (stopped True, collapsed False)"]],
+                     "t": "PFC2D (seed Table 2), the seed paper, seed §4", "img": "data:image/png;base64,True"})
+    flat = str(ctx)
+    assert "§" not in flat.replace("base64,True", "") and "seed" not in flat
+    assert "stopped: yes" in flat and "collapsed: no" in flat and "Oggeri, Vinai & Ronco (2021), Table" in flat
+    assert ctx["img"] == "data:image/png;base64,True"

@@ -226,9 +226,9 @@ def section(data: ChartData, notes: list[str], mark: dict | None = None,
 
 
 CHARTS = (
-    ("displacement_vs_energy", "Displacement vs energy per mass and shape (seed Fig. 6)", displacement_vs_energy),
-    ("response_vs_energy_by_sph", "Penetration and bulging vs energy for several sp/h (seed Fig. 4 left)", response_vs_sph),
-    ("critical_energy_vs_sph", "Critical energy vs sp/h (seed Fig. 4 right)", critical_vs_sph),
+    ("displacement_vs_energy", "Displacement vs energy per mass and shape (as Oggeri, Vinai & Ronco 2021, Fig. 6)", displacement_vs_energy),
+    ("response_vs_energy_by_sph", "Penetration and bulging vs energy for several sp/h (as Oggeri et al. 2021, Fig. 4 left)", response_vs_sph),
+    ("critical_energy_vs_sph", "Critical energy vs sp/h (as Oggeri et al. 2021, Fig. 4 right)", critical_vs_sph),
     ("sizing_chart", "Sizing chart: required geometry vs design energy", sizing),
     ("validation_parity", "Validation parity plot", validation_parity),
     ("section_meano", "Cross-section with simulated deformed state", section),

@@ -67,7 +67,7 @@ def report_charts(sizing: dict, site: Site, data: ch.ChartData) -> list[dict]:
          "sp/h nearest to this design; the star is this design's prediction at E_d with its upper bound.",
          lambda notes: ch.displacement_vs_energy(data, notes, mark=mark, sp_over_h=sph)),
         ("Penetration and bulging vs energy for several sp/h",
-         "Effect of the section thickness at the impact point (seed Fig. 4 left).",
+         "Effect of the section thickness at the impact point (as in Oggeri, Vinai & Ronco 2021, Fig. 4 left).",
          lambda notes: ch.response_vs_sph(data, notes, mark=mark)),
         ("Critical energy vs sp/h",
          "Bars: bracket between the highest holding and the lowest failing run; line: bracket mid-points; "

@@ -33,6 +33,16 @@ def check_rows(checks: list[dict]) -> list[dict]:
                      "value": f(c["value"]), "limit": f(c["limit"]), "utilisation": fmt.pct(u),
                      "bar_pct": f"{min(max(u, 0.0), 1.0) * 100:.0f}", "status": status,
                      "css": "fail" if not c["passed"] else ("warn" if u > HIGH_UTILISATION else "ok")})
+        if c.get("lower_95_kJ") is not None:   # E_crit's lower bound: attention, not a failure
+            low = float(c["lower_95_kJ"])
+            ul = c["value"] / low if low > 0 else float("inf")
+            rows.append({"name": "Design energy ≤ lower 95 % bound of E_crit",
+                         "rule": "not a pass/fail check: where E_d exceeds it the section may reach its "
+                                 "limit state below E_d",
+                         "value": f(c["value"]), "limit": f(low), "utilisation": fmt.pct(ul),
+                         "bar_pct": f"{min(max(ul, 0.0), 1.0) * 100:.0f}",
+                         "status": "attention" if c.get("attention") else "ok",
+                         "css": "warn" if c.get("attention") else "ok"})
     return rows
 
 
@@ -46,6 +56,9 @@ def verdict(sizing: dict, items: list[dict]) -> dict:
     elif sizing.get("extrapolation"):
         status, text = "attention", ("PASSES the computed checks, but the design block or section lies outside "
                                      "the DEM design basis (extrapolation): confirm with DEM runs")
+    elif sizing.get("attention"):
+        status, text = "attention", ("PASSES the computed checks, but needs attention: "
+                                     + "; ".join(str(a) for a in sizing["attention"]))
     else:
         gov = sizing.get("governing_check")
         gov_c = next((c for c in sizing.get("checks", []) if c["name"] == gov), None)
@@ -69,6 +82,11 @@ def geometry_rows(geo: dict, area_m2: float | None) -> list[list[str]]:
             ["Cross-section area", "–" if area_m2 is None else f"{area_m2:.1f} m²/m"]]
 
 
+def height_row(sizing: dict) -> list[list[str]]:
+    why = sizing.get("height_reason")
+    return [["Why this height", str(why)]] if why else []
+
+
 def predicted_rows(pred: dict) -> list[list[str]]:
     return [["Uphill penetration (footprint)", fmt.m(pred.get("uphill_penetration_m")),
              fmt.m(pred.get("uphill_penetration_upper_m"))],
@@ -78,8 +96,15 @@ def predicted_rows(pred: dict) -> list[list[str]]:
 
 def input_rows(sizing: dict, site: Site) -> list[list[str]]:
     b = site.design_block
-    rows = [["Characteristic block energy E_k", fmt.kJ(sizing["energy_kJ"])],
-            ["Block mass m_k", fmt.kg(sizing["mass_kg"])],
+    rows = [["Characteristic block energy E_k", fmt.kJ(sizing["energy_kJ"])]]
+    env = sizing.get("envelope") or []
+    if len(env) > 1:
+        rows.append(["Design blocks checked (the section holds each)",
+                     "; ".join(f"{e['label']}: {'passes' if e['passed'] else 'FAILS'}, utilisation "
+                               f"{fmt.pct(e['max_utilisation'])}" for e in env)])
+    if sizing.get("governing_block"):
+        rows.append(["Governing design block", str(sizing["governing_block"])])
+    rows += [["Block mass m_k", fmt.kg(sizing["mass_kg"])],
             ["Block velocity v_k", fmt.m_s(sizing["velocity_m_s"])],
             ["Block shape", str(sizing["shape"])]]
     if sizing.get("block_size_m") is not None:
@@ -151,34 +176,73 @@ def validation_block(doc: dict | None) -> dict:
     return {"available": bool(rows), "text": text, "rows": rows}
 
 
+GAP_SOURCES = {"measured": "the full-scale tests (measured)", "simulated_peer": "the PFC2D peer-code runs",
+               "all": "the reference tests"}
+GAP_OUTPUTS = {"uphill_penetration_m": "penetration", "downhill_displacement_m": "downhill bulging"}
+
+
+def _gap_findings(d: dict) -> list[str]:
+    """What one diagnosis found, in words: the overall over/under-prediction per output."""
+    out = []
+    for w in d.get("where") or []:
+        if w.get("regime") != "all" or w.get("mean_relative_residual") is None:
+            continue
+        rel = float(w["mean_relative_residual"])
+        what = GAP_OUTPUTS.get(w.get("output"), str(w.get("output", "")).replace("_", " "))
+        out.append(f"the model {'under' if rel < 0 else 'over'}-predicts the {what} by {abs(rel):.0%} "
+                   f"({w.get('n')} row{'s' if w.get('n') != 1 else ''}, "
+                   f"{'within' if w.get('inside_noise') else 'beyond'} the model's scatter)")
+    return out
+
+
 def gap_block(docs: list[tuple[str, dict]], blind: dict | None = None) -> dict:
-    check = ""   # the blind check's scores, appended to the text as a sentence of its own
+    """The sim-to-real section in plain words: what was checked, what it found, what it means."""
+    check = ""
     if blind:
-        f = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
+        pct = lambda v: "–" if v is None else f"{v:.0%}"  # noqa: E731
 
         def scores(b: dict) -> str:
-            return (f"top-1 {f(b.get('top1_detectable'))} on the {b.get('n_detectable')} detectable trials, "
-                    f"wrong named effect in {f(b.get('wrong_commit_rate'))} of all trials, false positives "
-                    f"{f(b.get('false_positive_rate'))}, out-of-library flagged "
-                    f"{f(b.get('out_of_library_flagged'))}, median shrink {f(b.get('median_shrink'))}")
+            return (f"it named the right effect in {pct(b.get('top1_detectable'))} of the {b.get('n_detectable')} "
+                    f"trials where the effect is detectable, a wrong one in {pct(b.get('wrong_commit_rate'))} "
+                    f"of all trials, and flagged effects outside its library in "
+                    f"{pct(b.get('out_of_library_flagged'))}")
 
-        check = f". Blind check of the diagnosis on {blind.get('n_trials')} surrogate trials: {scores(blind)}"
+        check = (f" The diagnosis method was itself tested blind, on {blind.get('n_trials')} surrogate trials "
+                 f"with a hidden effect: {scores(blind)}.")
         if blind.get("dem"):
-            check += (f". On {blind['dem'].get('n_trials')} trials whose observations are fresh DEM runs: "
-                      f"{scores(blind['dem'])}")
+            check += (f" On {blind['dem'].get('n_trials')} trials whose observations are fresh DEM runs: "
+                      f"{scores(blind['dem'])}.")
     if not docs:
-        return {"available": False, "text": NOT_AVAILABLE + ": no sim-to-real gap diagnosis in data/gap/" + check,
+        return {"available": False, "text": NOT_AVAILABLE + ": no sim-to-real gap diagnosis in data/gap/." + check,
                 "rows": []}
-    rows = []
+    rows, found, named, beyond = [], [], [], []
     for name, d in docs:
         shrink = d.get("shrink") or {}
-        best = d.get("best_effect") or "none identified"
-        if d.get("ambiguous"):
-            best += " (ambiguous)"
+        best = d.get("best_effect")
+        src = GAP_SOURCES.get(str(d.get("kind")), name)
+        verdict = d.get("verdict")
+        cause = (f"explained by the unmodelled effect '{best}'" if best else
+                 "too few rows to name a cause" if verdict == "insufficient" else
+                 "none of the library's unmodelled effects explains it")
+        found.append(f"against {src}: " + ("; ".join(_gap_findings(d)) or "no comparison") + f"; {cause}")
+        if best:
+            named.append(best)
+        beyond += [f for f in _gap_findings(d) if "beyond" in f]
         before, after = shrink.get("before"), shrink.get("after")
-        rows.append([name, best, fmt.number(before), fmt.number(after),
+        rows.append([src, (best or "none identified") + (" (ambiguous)" if d.get("ambiguous") else ""),
+                     fmt.number(before), fmt.number(after),
                      fmt.pct(shrink.get("ratio")) if shrink.get("ratio") is not None else "–"])
-    return {"available": True, "text": f"{len(rows)} diagnosis file(s)" + check, "rows": rows}
+    means = ("No correction is applied to the design laws: the predictions of this design are used as fitted, "
+             "and the differences above come on top of the model errors stated in the model section."
+             if not named else
+             f"The effect(s) {', '.join(named)} are not in the design laws: the predictions of this design may be "
+             "off by the differences above until the basis includes them.")
+    if beyond:
+        means += " Where the difference is beyond the model's scatter, read this design's prediction as possibly off by that much."
+    text = ("What was checked: the model's predictions against observed impacts, to find where they differ "
+            "and which unmodelled effect (3D spreading, strain rate, prior damage, ...) would explain it. "
+            "What it found: " + "; ".join(found) + ". What it means for this design: " + means + check)
+    return {"available": True, "text": text.rstrip("."), "rows": rows}
 
 
 SLICE_WORDS = {
@@ -201,7 +265,7 @@ def model_block(calibration: dict | None, validation: dict | None) -> dict:
     fit = ((calibration or {}).get("slice_models") or {}).get(sm)
     if fit:
         name = fit.get("parameter_name", "parameter")
-        rows.append(["Slice model (DESIGN §2)", f"{sm}, {SLICE_WORDS.get(sm, '')}; {name} = "
+        rows.append(["Slice model (how the 3D block loads the 2D slice)", f"{sm}, {SLICE_WORDS.get(sm, '')}; {name} = "
                      f"{fit['parameter']:.3g} (range {fit['range'][0]:g}–{fit['range'][1]:g}, prior "
                      f"{fit['prior']:g})"])
         ach = fit.get("achieved", {})
@@ -215,7 +279,7 @@ def model_block(calibration: dict | None, validation: dict | None) -> dict:
         if fit.get("warning"):
             rows.append(["Warning", str(fit["warning"])])
     else:
-        rows.append(["Slice model (DESIGN §2)", f"{sm} at its prior (no structure calibration recorded)"])
+        rows.append(["Slice model (how the 3D block loads the 2D slice)", f"{sm} at its prior (no structure calibration recorded)"])
     fill = str(status.get("fill", "?"))
     for key, words in (("phi_deg", "peak friction angle (target 34–36°)"),
                        ("sigma3_servo_rms", "accuracy of the servo-controlled confinement"),
@@ -230,7 +294,7 @@ def model_block(calibration: dict | None, validation: dict | None) -> dict:
         if t2:
             held = sum(not r.get("collapsed") for r in t2)
             med = validation.get("median_abs_rel_error") or {}
-            rows.append(["PFC2D peer runs (seed Table 2)", f"{held} of {len(t2)} held (PFC2D: all); median "
+            rows.append([f"PFC2D peer runs ({fmt.PAPER}, Table 2)", f"{held} of {len(t2)} held (PFC2D: all); median "
                          f"|error| penetration {100 * med.get('uphill_penetration_m', float('nan')):.0f} %, "
                          f"downhill {100 * med.get('downhill_displacement_m', float('nan')):.0f} %"
                          if med else f"{held} of {len(t2)} held (PFC2D: all)"])
@@ -246,11 +310,11 @@ LIMITATIONS = (
     "Preliminary design only: the answer comes from laws fitted to 2D DEM runs, not from a "
     "site-specific analysis; a definitive design needs site-specific checks and, for high "
     "consequence, site-specific DEM runs.",
-    "Plane strain: the 3D block is mapped onto a 1 m slice by the slice model below (DESIGN §2); "
+    "Plane strain: the 3D block is mapped onto a 1 m slice by the slice model below; "
     "end effects and spreading other than the slice model's are not modelled.",
     "The DEM fill is calibrated on element tests and its one structure parameter on one full-scale "
-    "test (Meano, 0.6 m footprint, 0.17 m bulging), and compared with one peer code (PFC2D, seed "
-    "Table 2); other fills, geogrids and facings are predictions.",
+    "test (Meano, 0.6 m footprint, 0.17 m bulging), and compared with one peer code (PFC2D, "
+    "Oggeri, Vinai & Ronco 2021, Table 2); other fills, geogrids and facings are predictions.",
     "Single impact on an intact section; repeated impacts, block rotation and rebound are "
     "not part of the checks.",
     "Foundation, bearing capacity and global stability are not computed.",
@@ -273,7 +337,7 @@ def build_context(sizing: dict, site: Site, *, figures: dict[str, str] | None = 
     p = site.project
     project = {k: str(p.get(k) or "") for k in ("name", "site", "client", "designer", "document", "revision")}
     project["name"] = project["name"] or f"Rockfall protection embankment for {fmt.kJ(sizing['energy_kJ'])}"
-    return {
+    return fmt.plain_all({
         "title": "Rockfall protection embankment: preliminary design report",
         "project": project,
         "date": date,
@@ -284,7 +348,7 @@ def build_context(sizing: dict, site: Site, *, figures: dict[str, str] | None = 
                      ["Crest / base width", f"{fmt.m(geo['crest_width_m'])} / {fmt.m(geo['base_width_m'])}"],
                      ["Face angles", f"{fmt.deg(geo['uphill_face_deg'])} / {fmt.deg(geo['downhill_face_deg'])}"],
                      ["Critical energy E_crit", fmt.kJ(sizing.get("critical_energy_kJ"))]],
-        "geometry": geometry_rows(geo, sizing.get("area_m2")),
+        "geometry": geometry_rows(geo, sizing.get("area_m2")) + height_row(sizing),
         "predicted": predicted_rows(sizing.get("predicted", {})),
         "inputs": input_rows(sizing, site),
         "factors": factor_rows(sizing.get("partial_factors", {})),
@@ -294,7 +358,8 @@ def build_context(sizing: dict, site: Site, *, figures: dict[str, str] | None = 
         "alternatives": [[str(a.get("label", "")), fmt.m(a.get("height_m")), fmt.m(a.get("crest_width_m")),
                           fmt.m(a.get("base_width_m")), fmt.deg(a.get("uphill_face_deg")),
                           "–" if a.get("area_m2") is None else f"{a['area_m2']:.1f} m²/m",
-                          "yes" if a.get("passed", True) else "no"]
+                          ("yes" if a.get("passed", True) else "no")
+                          + ("" if a.get("buildable", True) else f"; NOT BUILDABLE: {a.get('not_buildable_reason')}")]
                          for a in sizing.get("alternatives", [])],
         "extrapolation": [str(x) for x in sizing.get("extrapolation_reasons", [])] if sizing.get("extrapolation") else [],
         "warnings": [str(w) for w in sizing.get("warnings", [])],
@@ -307,4 +372,4 @@ def build_context(sizing: dict, site: Site, *, figures: dict[str, str] | None = 
         "checklist": items,
         "limitations": list(LIMITATIONS),
         "provenance": provenance or [],
-    }
+    })

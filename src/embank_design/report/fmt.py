@@ -7,6 +7,7 @@ kilojoule, angles to the degree, factors to two decimals, utilisations to the pe
 from __future__ import annotations
 
 import math
+import re
 
 DASH = "–"
 
@@ -66,3 +67,35 @@ def by_unit(x, name: str) -> str:
         if name.endswith(suffix):
             return f(x)
     return number(x)
+
+
+PAPER = "Oggeri, Vinai & Ronco (2021)"
+_PLAIN = (   # internal references and Python literals that reach the report through data files
+    (re.compile(r"\s*\((?:see )?DESIGN §[\d.]+\)"), ""),
+    (re.compile(r"DESIGN §[\d.]+"), "the design notes"),
+    (re.compile(r"\bseed (Fig\.|Table)"), PAPER + r", \1"),
+    (re.compile(r"\bthe seed paper\b"), PAPER),
+    (re.compile(r"\bseed §\d+"), PAPER),
+    (re.compile(r"\bthe seed's\b"), PAPER + "'s"),
+    (re.compile(r"\b(\w+) True\b"), r"\1: yes"),
+    (re.compile(r"\b(\w+) False\b"), r"\1: no"),
+)
+
+
+def plain(text: str) -> str:
+    """`text` in a stakeholder's words: no internal section numbers, the paper cited by author
+    and year, flags as yes/no instead of Python's True/False."""
+    for pattern, repl in _PLAIN:
+        text = pattern.sub(repl, text)
+    return text
+
+
+def plain_all(obj):
+    """`plain` applied to every string of a nested context (data URIs left alone)."""
+    if isinstance(obj, str):
+        return obj if obj.startswith("data:") else plain(obj)
+    if isinstance(obj, dict):
+        return {k: plain_all(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return type(obj)(plain_all(v) for v in obj)
+    return obj

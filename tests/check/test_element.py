@@ -62,7 +62,7 @@ def test_servo_holds_confinement_over_the_whole_loading(tiny_biaxials, campaign_
         assert t.inertial_number <= 1e-3
 
 
-@pytest.mark.xfail(strict=True, reason="fill.json is stale: its sample (seed 0, 1 × 2 m, 8 %) is now made of 243 "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="fill.json is stale: its sample (seed 0, 1 × 2 m, 8 %) is now made of 243 "
                    "disks (record: 135, lifts compacted as the builder's since), and the shipped set gives peaks sigma1 123.0/229.9/433.9 kPa (stored 126.2/260.0/474.3), phi 36.35° "
                    "(stored 38.74°), servo rms 0.80 % (stored 11.6 %, flagged missed). Not regenerated: every "
                    "physical field of the set is in the model hash (impact/provenance.py), so a new fill record "
@@ -78,7 +78,7 @@ def test_shipped_fill_record_is_what_the_code_measures(campaign_biaxials):
     assert _phi(tests) == pytest.approx(data["macro"]["phi_deg"], rel=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason="the friction angle target (34–36°, DESIGN §4.1, fill.json targets.phi_deg) "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="the friction angle target (34–36°, DESIGN §4.1, fill.json targets.phi_deg) "
                    "is missed: the shipped set gives 36.35° on the record's sample (c = 10.3 kPa)")
 def test_friction_angle_within_target(campaign_biaxials):
     tests, data = campaign_biaxials

@@ -102,7 +102,7 @@ def test_clump_torque_gives_the_closed_form_angular_acceleration():
     assert abs(m.clumps.vx[c]) < 1e-9 and abs(m.clumps.vy[c]) < 1e-9
 
 
-@pytest.mark.xfail(strict=True, reason="solver start-up defect: a clump loaded by its members from rest starts half a "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="solver start-up defect: a clump loaded by its members from rest starts half a "
                    "step late, as if their forces were missing from the first half kick (w = alpha·(t − dt/2): −1.12e-3 "
                    "at t = 0.1 s, dt = 2.24e-4 s; the same for a member's external force in translation), once "
                    "per model; gravity on a clump and ex on a free disk are exact (5e-15). Harmless for an "

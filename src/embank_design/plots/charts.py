@@ -91,14 +91,51 @@ def displacement_vs_energy(data: ChartData, notes: list[str], mark: dict | None 
     lines = [ln for ln in data.lines(notes) if abs(ln.sp_over_h - sph) < 5e-3]
     fig, axes = style.new_figure(aspect=0.45, ncols=2)
     tables = []
+    own = design_law(data, mark, notes)
     for ax, out in zip(axes, inputs.OUTPUTS):
         m = None if mark is None else {"energy_kJ": mark["energy_kJ"], "value_m": mark.get(out),
                                        "upper_m": mark.get(out.replace("_m", "_upper_m"))}
         plot_response_vs_energy(ax, at, lines, out, by=("mass_kg", "shape"), mark=m)
+        if own is not None:
+            e, mean, upper = own[out]
+            ax.plot(e, mean, "-", color=style.DESIGN_COLOUR, lw=1.8, label=own["label"])
+            ax.plot(e, upper, "--", color=style.DESIGN_COLOUR, lw=1.0, label="  its upper 95 % bound")
+            ax.set_ylim(top=max(ax.get_ylim()[1], 1.05 * float(np.nanmax(upper))))
+        style.legend_outside(ax)
         tables.append(curve_numbers(at, lines, out, ("mass_kg", "shape")))
-    fig.suptitle(f"Displacement vs impact energy per block mass and shape (sp/h = {sph:.2f})",
-                 fontsize=10)
+        if own is not None:
+            tables.append(pd.DataFrame({"kind": "law at this design's block", "output": out,
+                                        "mass_kg": mark["mass_kg"], "shape": mark["shape"],
+                                        "sp_over_h": mark["sp_over_h"], "energy_kJ": own[out][0],
+                                        "value_m": own[out][1], "upper_m": own[out][2]}))
+    title = f"Displacement vs impact energy: campaign runs and group laws at sp/h = {sph:.2f}"
+    if own is not None:
+        title += f"; red: the law at this design's block ({own['label'].split('(')[-1]}"
+    fig.suptitle(title, fontsize=9)
     return fig, pd.concat(tables, ignore_index=True).assign(sp_over_h_chart=sph)
+
+
+def design_law(data: ChartData, mark: dict | None, notes: list[str]) -> dict | None:
+    """The pooled laws evaluated at the design's own block and sp/h, over energy, as `size` does:
+    {output: (energies [kJ], mean [m], upper 95 % [m]), "label"}; None without a design's block."""
+    if mark is None or mark.get("mass_kg") is None or mark.get("sp_over_h") is None \
+            or isinstance(data.laws, Exception):
+        return None
+    from embank_design.design.pooled import predict, variables
+    from embank_design.design.table import family_key
+
+    fam = family_key({"shape": mark.get("shape", "cubic"), "reinforced": True})
+    models = ((data.laws.get("pooled") or {}).get(fam) or {}).get("models") or {}
+    if not all(models.get(o) for o in inputs.OUTPUTS):
+        notes.append(f"no pooled law for {fam}: the design's own block is not drawn")
+        return None
+    e = np.linspace(0.0, 1.3 * float(mark["energy_kJ"]), 40)
+    out = {"label": f"law at this design's block ({mark['mass_kg'] / 1e3:.3g} t {mark.get('shape', 'cubic')}, "
+                    f"sp/h {mark['sp_over_h']:.2f})"}
+    for o in inputs.OUTPUTS:
+        p = [predict(models[o], variables(float(x), float(mark["mass_kg"]), float(mark["sp_over_h"]))) for x in e]
+        out[o] = (e, np.maximum([q.mean for q in p], 0.0), np.maximum([q.upper for q in p], 0.0))
+    return out
 
 
 def response_vs_sph(data: ChartData, notes: list[str], mark: dict | None = None):

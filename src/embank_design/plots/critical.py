@@ -32,8 +32,8 @@ def plot_critical_energy(ax: Axes, critical: pd.DataFrame, brackets: pd.DataFram
                      & critical["critical_energy_kJ"].notna()].sort_values("sp_over_h")
         if "status" in g:
             g = g[g["status"] == "bracketed"]
-        if len(g):
-            ax.plot(g["sp_over_h"], g["critical_energy_kJ"], "-" + marker, color=c, label=label)
+        if len(g):   # the bracket's estimate, a marker per group: not joined (they are brackets, not a curve)
+            ax.plot(g["sp_over_h"], g["critical_energy_kJ"], marker, color=c, mfc="none", label=label)
             label = None
         if brackets is not None and len(brackets):
             b = brackets[(brackets["mass_kg"] == m) & (brackets["shape"] == s)]
@@ -62,5 +62,5 @@ def plot_critical_energy(ax: Axes, critical: pd.DataFrame, brackets: pd.DataFram
     ax.set_xlabel("sp/h: thickness at impact / impact height [-]")
     ax.set_ylabel("Critical impact energy [kJ]")
     ax.set_ylim(bottom=0.0)
-    ax.legend(loc="best")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6.5, frameon=False)   # off the data
     return ax

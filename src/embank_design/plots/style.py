@@ -81,3 +81,13 @@ def colour(i: int) -> str:
 def style_context():
     """Context manager for drawing and saving in the house style."""
     return plt.rc_context(RC)
+
+
+def legend_outside(ax, fontsize: float = 6.5) -> None:
+    """The axes' legend below the plot, off the data."""
+    handles, labels = ax.get_legend_handles_labels()
+    if ax.get_legend() is not None:
+        ax.get_legend().remove()
+    if handles:
+        ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2,
+                  fontsize=fontsize, frameon=False)

@@ -58,20 +58,23 @@ def report_charts(sizing: dict, site: Site, data: ch.ChartData) -> list[dict]:
     """The design charts with this design marked; an unavailable chart says which input is missing."""
     pred = sizing.get("predicted", {})
     e_d = sizing["design_energy_kJ"]
-    mark = {"energy_kJ": e_d, **pred, "label": f"this design (E_d = {e_d:.0f} kJ)"}
     sph = sizing["geometry"]["sp_over_h"]
+    mark = {"energy_kJ": e_d, **pred, "label": f"this design (E_d = {e_d:.0f} kJ)",
+            "mass_kg": sizing.get("design_mass_kg"), "shape": sizing.get("shape", "cubic"), "sp_over_h": sph}
     b = site.design_block
     specs = [
         ("Displacement vs energy per block mass and shape",
-         "Campaign runs (points) and fitted laws (lines, dotted beyond the fitted range) at the campaign "
-         "sp/h nearest to this design; the star is this design's prediction at E_d with its upper bound.",
+         "Campaign runs (points) and each group's fitted law (lines, dotted beyond the fitted range) at the "
+         "campaign sp/h nearest to this design; in red, the law at this design's own block and sp/h "
+         "(interpolated as the sizing does) with its upper bound, and the star at E_d.",
          lambda notes: ch.displacement_vs_energy(data, notes, mark=mark, sp_over_h=sph)),
         ("Penetration and bulging vs energy for several sp/h",
          "Effect of the section thickness at the impact point (as in Oggeri, Vinai & Ronco 2021, Fig. 4 left).",
          lambda notes: ch.response_vs_sph(data, notes, mark=mark)),
         ("Critical energy vs sp/h",
-         "Bars: bracket between the highest holding and the lowest failing run; line: bracket mid-points; "
-         "star: this design's sp/h and E_d.",
+         "Bars: bracket between the highest holding and the lowest failing run; open markers: the "
+         "bracket's estimate; triangles: bounds where no run (or every run) failed; star: this design's "
+         "sp/h and E_d.",
          lambda notes: ch.critical_vs_sph(data, notes, mark={"sp_over_h": sph, "energy_kJ": e_d})),
         ("Sizing chart",
          "Smallest passing section per design energy with this design's block, impact height and factors.",

@@ -72,7 +72,10 @@ def test_tiny_impact_outputs_are_sane(runs):
     assert out["energy_balance_error"] < 0.02
     split = sum(out[k] for k in ("energy_friction", "energy_damping", "energy_bond_breakage",
                                  "energy_elastic", "energy_kinetic", "energy_side_shear")) + out["energy_gravity"]
-    assert split == pytest.approx(1.0, abs=0.03)  # the same terms, plus the closure error
+    # the terms account for the input but for the closure error, signed: |split − 1| is it, but
+    # for what the split leaves out (the section's own kinetic energy at the start and any
+    # external work: 8.8e-7 of the input measured); 1e-5
+    assert abs(split - 1.0) == pytest.approx(out["energy_balance_error"], abs=1e-5)
 
 
 def test_unreinforced_deforms_more(runs):

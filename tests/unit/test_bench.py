@@ -1,6 +1,7 @@
 """The benchmark bed and timing run end to end (no timing assertions: machines differ)."""
 
 import numpy as np
+import pytest
 
 from embank_design.dem import bench
 
@@ -9,10 +10,21 @@ def test_small_bench_runs_and_reports_throughput():
     res = bench.run_bench("5x40", steps=50, settle_steps=(100, 50), check_steps=(1, 10))
     assert res["n_disks"] == 200
     assert res["steps"] == 50
-    assert res["particle_steps_per_s"] > 0.0
+    assert res["particle_steps_per_s"] == pytest.approx(200 * 50 / res["loop_time_s"], rel=1e-12)
     assert res["dt_s"] == bench.DT_S  # the fixed benchmark step, as LAMMPS
     assert set(res["ke_check"]) == {"1", "10"}
-    assert all(v["ke_translation_J"] >= 0.0 for v in res["ke_check"].values())
+    # the kinetic energies reported are 1/2·m·v² of the same bed run here step by step
+    bed = bench.settle(bench.lattice_bed(5, 40, np.random.default_rng(4242)), 100, 50)
+    m = bench.bench_model(bed)
+    m.run(0)
+    done = 0
+    for s in (1, 10):
+        m.run(s - done, chunk=s - done)
+        done = s
+        d = m.disks
+        ke = 0.5 * float(np.sum(d.m * (d.vx**2 + d.vy**2)))
+        assert ke > 0.0
+        assert res["ke_check"][str(s)]["ke_translation_J"] == pytest.approx(ke, rel=1e-12), s
 
 
 def test_same_seed_same_bed():

@@ -26,7 +26,8 @@ def _law(case, mats):
 def test_calibration_finds_the_parameter_of_a_known_law_and_says_when_a_model_fails():
     rec = calibrate(seeds=(0, 1, 2), base=SEED_TABLE1, max_evals=14, run_case=_law, log=lambda m: None)
     b, c = rec["slice_models"]["B"], rec["slice_models"]["C"]
-    assert b["parameter"] == pytest.approx(6.0, rel=0.08)    # Brent xatol 0.03 in log kappa
+    # Brent's xatol 0.03 in log kappa bounds the search's error at 3 % (measured 0.33 %)
+    assert b["parameter"] == pytest.approx(6.0, rel=0.03)
     assert b["reached"] and b["status"] == "target reached"
     assert b["seed_spread"]["uphill_penetration_m"]["sd"] > 0
     assert not c["reached"] and "NOT reached" in c["status"] and "stopped" in c["status"]

@@ -97,3 +97,16 @@ def test_templates_ship_inside_the_package():
     globs = [g.strip().strip('"') for g in patterns.split(",")]
     for f in files:  # every template file is matched by a package-data glob
         assert any(fnmatch.fnmatch(f, g) for g in globs), f
+
+
+def test_layout_rules_keep_tables_and_bars_whole_and_freeboard_is_named_once_each():
+    # issue 25 item 8 (a stated check of the print rules; the page images are not compared)
+    css = (TEMPLATE_DIR / "report.css").read_text()
+    assert "table.data, table.headline, table.checklist { break-inside: avoid; }" in css
+    assert "td.util { white-space: nowrap; }" in css                    # the % stays with its bar
+    assert "section.page { break-before: auto; }" in css                 # no forced half-empty pages
+    assert 'class="util"' in (TEMPLATE_DIR / "partials" / "design.html.j2").read_text()
+    ctx = build_context(sizing_fixture(), SITE, date="2024-01-01 00:00 UTC", version="test")
+    labels = [r[0] for r in ctx["inputs"] + ctx["geometry"]]
+    assert "Freeboard required (above the impact point)" in labels and "Freeboard provided H − h" in labels
+    assert "Freeboard" not in labels

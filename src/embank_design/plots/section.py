@@ -140,7 +140,7 @@ def _draw_dimensions(ax, g, h) -> None:
         xc = B + 1.0  # chain dimension: impact height, then freeboard up to the crest
         _dim(ax, (xc, 0.0), (xc, h), f"h = {h:.2f} m", rotation=90)
         if H > h:
-            _dim(ax, (xc, h), (xc, H), f"freeboard {H - h:.2f} m", rotation=90)
+            _dim(ax, (xc, h), (xc, H), f"freeboard provided {H - h:.2f} m", rotation=90)
         ax.plot([x1, xc + 0.1], [h, h], color="#999999", lw=0.5, ls=":")
     ax.plot([xd_top, B + 1.1], [H, H], color="#999999", lw=0.5, ls=":")
 

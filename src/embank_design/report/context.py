@@ -79,6 +79,7 @@ def geometry_rows(geo: dict, area_m2: float | None) -> list[list[str]]:
             ["Impact height h (block centre above base)", fmt.m(geo["impact_height_m"])],
             ["Thickness at impact height sp", fmt.m(geo["thickness_at_impact_m"])],
             ["sp/h", fmt.ratio(geo["sp_over_h"])],
+            ["Freeboard provided H − h", fmt.m(geo["height_m"] - geo["impact_height_m"])],
             ["Cross-section area", "–" if area_m2 is None else f"{area_m2:.1f} m²/m"]]
 
 
@@ -116,7 +117,7 @@ def input_rows(sizing: dict, site: Site) -> list[list[str]]:
     rows.append(["Return period of the design event",
                  f"{b['return_period_years']:g} years" if b.get("return_period_years") else "not stated"])
     rows.append(["Source of the design block", str(b.get("source") or "not stated")])
-    rows.append(["Freeboard", fmt.m(sizing.get("freeboard_m"))])
+    rows.append(["Freeboard required (above the impact point)", fmt.m(sizing.get("freeboard_m"))])
     lim = sizing.get("limits", {})
     if lim:
         rows.append(["Penetration limit", f"{lim.get('penetration_fraction_of_sp', 0):g} × sp"])

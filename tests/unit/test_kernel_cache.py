@@ -108,9 +108,19 @@ def test_read_only_package_falls_back_to_the_user_cache(tmp_path, monkeypatch):
     assert kernel_cache.cache_dir() == tmp_path / "xdg" / "embank-design" / "numba" / h
 
 
-def test_numbers_hash_names_a_checked_edit_by_the_source_it_reproduces(monkeypatch):
+def test_numbers_hash_names_a_checked_edit_by_the_source_it_reproduces(tmp_path, monkeypatch):
+    # cache_dir creates the directory it names: under a temporary base, not the real cache
+    monkeypatch.setenv(kernel_cache.BASE_ENV, str(tmp_path / "cache"))
     monkeypatch.setattr(kernel_cache, "SAME_NUMBERS_AS", {"new0000000000000": "old0000000000000"})
     assert kernel_cache.numbers_hash("new0000000000000") == "old0000000000000"
     assert kernel_cache.numbers_hash("other00000000000") == "other00000000000"  # unlisted: itself
     # numba's cache stays keyed by the real source: compiled code of the two differs
-    assert kernel_cache.cache_dir("new0000000000000").name == "new0000000000000"
+    assert kernel_cache.cache_dir("new0000000000000") == tmp_path / "cache" / "new0000000000000"
+
+
+def test_the_tests_leave_the_real_cache_alone():
+    """No test here may create a directory under the real cache bases (a fake hash would
+    linger there): run this module's tests and look for one. Placed last."""
+    real = kernel_cache.base_candidates()
+    fakes = [p for b in real if b.is_dir() for p in b.iterdir() if p.name.startswith(("new0", "other0"))]
+    assert not fakes, fakes

@@ -6,10 +6,37 @@ import math
 
 import numba
 
-from embank_design.dem.kernels.contacts import _damping
-from embank_design.dem.kernels.rolling import _carry_history as carry_history
 from embank_design.dem.state import (BOND_CONTACT, E_BOND_BREAK, E_CONTACT_LOSS, E_EXTERNAL, E_FRICTION, E_LOCAL,
                                      E_VISCOUS)
+
+
+# the helpers the plain forms call, copied here: imported from the code under test, an edit of
+# them would change both sides of the comparison at once
+@numba.njit
+def _damping(beta, gamma, m_eff, k):
+    if beta == 0.0:  # rate form only: skip the square root (2·0·sqrt(·) + x is exactly x)
+        return gamma * m_eff
+    return 2.0 * beta * math.sqrt(m_eff * k) + gamma * m_eff
+
+
+@numba.njit
+def carry_history(nb, roll):
+    """After a neighbour rebuild, move rolling moments to the pairs' new slots."""
+    n = nb.n.shape[0]
+    for i in range(n):
+        for k in range(roll.n_seen[i]):
+            roll.mr_old[i, k] = roll.mr[i, k]
+        for k in range(nb.n[i]):
+            j = nb.j[i, k]
+            v = 0.0
+            for ko in range(roll.n_seen[i]):
+                if roll.j_seen[i, ko] == j:
+                    v = roll.mr_old[i, ko]
+                    break
+            roll.mr[i, k] = v
+            roll.j_seen[i, k] = j
+        roll.n_seen[i] = nb.n[i]
+    roll.seen[0] = nb.info[0]
 
 
 @numba.njit

@@ -202,3 +202,15 @@ def test_fast_kick_drift_matches_its_plain_form_bitwise(alpha):
         seen["far" if fa else "near"] += 1
         m.run(steps=20, chunk=20)
     assert all(v > 0 for v in seen.values()), seen
+
+
+def test_plain_forms_import_nothing_from_the_kernels_they_check():
+    """tests/plain_kernels.py may read the state's constants, never a kernel or its helpers: an
+    edit of an imported helper would change both sides of the comparison at once."""
+    import ast
+    from pathlib import Path
+
+    tree = ast.parse((Path(__file__).parents[1] / "plain_kernels.py").read_text())
+    mods = [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+    mods += [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+    assert not [m for m in mods if m and m.startswith("embank_design.dem.kernels")], mods

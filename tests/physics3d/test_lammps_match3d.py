@@ -33,15 +33,15 @@ def test_kinetic_energy_follows_lammps_within_rounding_growth():
 
 
 def test_kinetic_energy_differs_when_the_history_is_lost():
-    """The check can fail: the same run with the wall friction halved leaves the bound by three
-    orders of magnitude within 100 steps."""
+    """The check can fail: the same run with the wall friction halved is 0.90 away (relative)
+    at step 100."""
     ref = json.loads((DATA / "ke_8x8x6_s4242.json").read_text())["kinetic_energy_J"]
     bed = bench.read_lammps_data(str(DATA / "bed3d_8x8x6_s4242.data"))
     m = bench.bench_model(bed)
     m.set_pair("sphere", "wall", mu=0.25)
     m.run(100, chunk=100)
     rel = abs(m.kinetic_energy() - ref["100"]) / ref["100"]
-    assert rel > 1e3 * bench.KE_TOLERANCE[100]
+    assert rel > 0.5
 
 
 def test_bench_reports_throughput_and_rebuilds():

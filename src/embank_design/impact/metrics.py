@@ -7,8 +7,22 @@ uphill_penetration_m : the uphill surface is profiled in strips along the origin
     one fill-disk diameter); in each strip its depth is that of the outermost material point,
     measured orthogonally to the original face. The footprint is the largest increase of that
     depth, after minus before, over the strips within one block size of the impact point.
-uphill_penetration_peak_m : deepest point of the block below the original face during the
+uphill_penetration_peak_m : deepest point of the block below the original face line during the
     penetration phase (until its speed into the face is down to 5 %; not a flight over the crest).
+    It is not the footprint's measure at its deepest moment (DESIGN §6 asks for "the same at the
+    deepest moment"), and it can be smaller than `uphill_penetration_m` (0.082 < 0.315 m for the
+    README's 5 t, 31 m/s impact at campaign resolution; 144 of the 161 default campaign rows):
+    - it ends with the penetration phase (8.5 ms there), while the footprint is read at the end
+      of the run: a block whose speed into the face is spent keeps its speed along the face,
+      rides up it and shears the crest's uphill corner (the footprint's own measure reached
+      0.061 m by the end of the penetration phase, 0.49 m at 0.22 s, 0.315 m at the end);
+    - it is the block's point against the face *line*, the footprint the fill's own outer
+      surface against its state before, in strips within one 3D block size (case.block.size_m,
+      1.2 m there, which reaches the crest) of the impact point.
+    `simulate --out` draws both against time (time_histories.png, FootprintDepth at every
+    record) and prints why they differ. Defining the peak as FootprintDepth's largest value over
+    the impact would make it ≥ the residual by construction, but it changes every stored peak
+    (campaign rows, calibration's crater check, the gap diagnosis), so it is not done here.
 downhill_displacement_m : largest outward displacement, orthogonal to the original downhill face,
     of the downhill facing, averaged over three consecutive facing disks (one disk ≈ 0.04 m can
     be knocked loose without the face moving); `..._height_m` is where it occurs.
@@ -55,18 +69,28 @@ def surface_profile(xy: np.ndarray, r: np.ndarray, n_in: np.ndarray, t_up: np.nd
     return prof
 
 
+class FootprintDepth:
+    """The footprint's depth of `uphill_penetration_m` for any state of the material: the
+    largest increase, over the strips within one block size of the impact point, of the
+    outermost material's depth below the original face, against the state `before`."""
+
+    def __init__(self, case: CaseSpec, before: dict, strip_m: float):
+        self.n_in, self.t_up = _uphill_frame(case)
+        h = case.impact_height_m
+        s_imp = np.array([h / math.tan(math.radians(case.embankment.geometry.uphill_face_deg)), h]) @ self.t_up
+        half = case.block.size_m
+        self.bins = np.arange(s_imp - half, s_imp + half + strip_m, strip_m)
+        self.p0 = surface_profile(before["xy"], before["r"], self.n_in, self.t_up, self.bins)
+
+    def __call__(self, xy: np.ndarray, r: np.ndarray) -> float:
+        inc = surface_profile(xy, r, self.n_in, self.t_up, self.bins) - self.p0
+        inc = inc[np.isfinite(inc)]
+        return float(max(inc.max(), 0.0)) if len(inc) else 0.0
+
+
 def uphill_penetration(case: CaseSpec, before: dict, after: dict, strip_m: float) -> float:
-    n_in, t_up = _uphill_frame(case)
-    h = case.impact_height_m
-    s_imp = np.array([h / math.tan(math.radians(case.embankment.geometry.uphill_face_deg)), h]) @ t_up
-    half = case.block.size_m
-    bins = np.arange(s_imp - half, s_imp + half + strip_m, strip_m)
-    # the outer surface only: material within 1 m behind the face line (the block is excluded)
-    p0 = surface_profile(before["xy"], before["r"], n_in, t_up, bins)
-    p1 = surface_profile(after["xy"], after["r"], n_in, t_up, bins)
-    inc = p1 - p0
-    inc = inc[np.isfinite(inc)]
-    return float(max(inc.max(), 0.0)) if len(inc) else 0.0
+    # the outer surface only: the material's outermost point in each strip (the block is excluded)
+    return FootprintDepth(case, before, strip_m)(after["xy"], after["r"])
 
 
 def block_depth(case: CaseSpec, member_xy: np.ndarray, member_r: float) -> float:

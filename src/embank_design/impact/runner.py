@@ -72,6 +72,7 @@ class ImpactRun:
     after: dict
     history: dict = field(default_factory=dict)
     broken_bonds_xy: np.ndarray | None = None
+    broken_bonds_role: np.ndarray | None = None   # builder ROLE_* of each of broken_bonds_xy
 
 
 def _material_state(model, index) -> dict:
@@ -101,11 +102,17 @@ def _earlier_impact(built: Built, case: CaseSpec, sblock, member_r: float) -> No
 
 
 def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: bool = False,
-               snapshot_times: tuple[float, ...] = ()) -> ImpactRun:
+               snapshot_times: tuple[float, ...] = (), pictures: bool = False) -> ImpactRun:
     """Simulate `case`. `progress(fraction, text)` is called as the run goes; `region_ledger`
     samples where the energy goes (impact/ledger_regions.py) into `outputs['region_ledger']`;
     `snapshot_times` [s] keeps the material's positions and intact-bond flags at those impact
-    times in `history['snapshots']` (a list of (t, xy, broken))."""
+    times in `history['snapshots']` (a list of (t, xy, broken)).
+
+    The energy split is sampled from the first record on, every 10th record (every record with
+    `pictures`, so that a 10 ms impact has its 40 samples); `pictures` also keeps, at every
+    record, the footprint depth measured as `uphill_penetration_m` is (metrics.FootprintDepth)
+    in `history['footprint']`. Neither changes the run: both only read the state. The history
+    also holds `first_contact_s` and `penetration_end_s` (metrics.impact_force)."""
     t0 = time.perf_counter()
     mats = materials or load_materials(case.embankment.materials)
     # the model is the case's material set before its effects: the effects are in the case's spec
@@ -155,8 +162,9 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     n_in = np.array([math.sin(a_up), -math.cos(a_up)])
 
     g = case.embankment.geometry
-    hist = {k: [] for k in ("t", "bx", "by", "bvx", "bvy", "depth", "face_disp", "kinetic",
-                            "friction", "damping", "bond_breakage", "elastic")}
+    hist = {k: [] for k in ("t", "bx", "by", "bvx", "bvy", "depth", "face_disp", "footprint", "kinetic",
+                            "friction", "damping", "bond_breakage", "elastic", "gravity", "side_shear")}
+    footprint = metrics.FootprintDepth(case, before, 2.0 * res.soil_r_max_m) if pictures else None
     a_dn = math.radians(g.downhill_face_deg)
     n_out = np.array([math.sin(a_dn), math.cos(a_dn)])
     escaped = [False]
@@ -173,6 +181,9 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
         hist["depth"].append(metrics.block_depth(case, mxy, member_r))
         u = (np.c_[m.disks.x[face_dn], m.disks.y[face_dn]] - face_xy0) @ n_out if len(face_dn) else np.zeros(1)
         hist["face_disp"].append(float(u.max()))
+        if footprint is not None:
+            hist["footprint"].append(footprint(np.c_[m.disks.x[:n_material], m.disks.y[:n_material]],
+                                               m.disks.r[:n_material]))
         if c.x[clump] > g.downhill_face_x(min(max(c.y[clump], 0.0), g.height_m)) or \
                 (c.y[clump] > y_top and c.x[clump] > 0.5 * (g.uphill_face_x(g.height_m) + g.downhill_face_x(g.height_m))):
             escaped[0] = True
@@ -196,17 +207,21 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
         t = m.time_s - t_start
         if progress is not None:
             progress(0.3 + 0.7 * min(t / case.max_time_s, 1.0), f"impact t = {t:.3f} s")
+        tenth = len(hist["t"]) % 10 == 0
+        if tenth or pictures:   # the energy split from the first record (it read only the state)
+            e = m.energy()
+            for k, v in (("kinetic", e["kinetic"]), ("friction", e["friction"] + e["contact_release"]),
+                         ("damping", e["viscous_damping"] + e["local_damping"]),
+                         ("bond_breakage", e["bond_breakage"]), ("elastic", e["elastic"] - m._ref["elastic"]),
+                         ("gravity", e["gravity_potential"] - m._ref["gravity_potential"]),
+                         ("side_shear", e["side_shear"])):
+                hist[k].append((hist["t"][-1], v / e_in))
         if t < MIN_TIME_S:
             return False
         if t >= case.max_time_s:
             return True
-        if len(hist["t"]) % 10 != 0:
+        if not tenth:
             return False
-        e = m.energy()
-        for k, v in (("kinetic", e["kinetic"]), ("friction", e["friction"] + e["contact_release"]),
-                     ("damping", e["viscous_damping"] + e["local_damping"]),
-                     ("bond_breakage", e["bond_breakage"]), ("elastic", e["elastic"])):
-            hist[k].append((hist["t"][-1], v / e_in))
         if e["kinetic"] < REST_FRACTION * e_in and _block_in_contact(m, members, member_r):
             ended_by[0] = "rest"
             return True
@@ -336,9 +351,13 @@ def run_impact(case: CaseSpec, progress=None, materials=None, region_ledger: boo
     after["group"] = d.group[mat_idx].copy()
     after["block_xy"] = np.c_[d.x[members], d.y[members]].copy()
     after["block_r"] = member_r
+    after["block_centre"] = np.array([model.clumps.x[clump], model.clumps.y[clump]])
+    after["t_s"] = model.time_s - t_start
     history = {k: np.asarray(v) for k, v in hist.items()}
     history["snapshots"] = snaps
-    return ImpactRun(case, built, out, before, after, history, broken_xy)
+    history["first_contact_s"] = t_end_pen - duration
+    history["penetration_end_s"] = t_end_pen
+    return ImpactRun(case, built, out, before, after, history, broken_xy, role[bb].copy())
 
 
 def block_clear(model, case: CaseSpec, clump: int, size_m: float, e_in_J: float,

@@ -267,12 +267,16 @@ def simulate_command(
     with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=err,
                   transient=True) as bar:
         task = bar.add_task("loading the solver kernels (compiling them on a first run)", total=1.0)
-        run = run_impact(case, progress=lambda f, text: bar.update(task, completed=f, description=text))
+        run = run_impact(case, progress=lambda f, text: bar.update(task, completed=f, description=text),
+                         pictures=bool(out))
+    from embank_design.impact.pictures import penetration_note
+
     if out:
         from embank_design.impact.pictures import write_pictures
 
         for p in write_pictures(run, out):
             err.print(f"wrote {p}")
+    err.print(penetration_note(run.outputs, run.history), markup=False)
     if as_json:
         typer.echo(json.dumps(run.outputs, default=float))
     else:

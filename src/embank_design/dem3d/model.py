@@ -206,6 +206,14 @@ class Model:
         self._forces_valid = False
 
     # ---- settings ----------------------------------------------------------------------------
+    def set_gravity(self, gravity) -> None:
+        """Change the gravity vector [m/s²] between chunks (an element test switches it off)."""
+        g = np.asarray(gravity, dtype=float)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity={gravity!r}: give three finite components [m/s²]")
+        self.gravity = g
+        self._forces_valid = False
+
     def set_phase(self, local_damping: float = 0.0, dt_safety: float = 0.2,
                   dt_s: float | None = None) -> None:
         check_range("local_damping", local_damping, 0.0, 1.0, high_open=True)

@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 out="${1:-out/report-pages}"
 data="${2:-data}"
 command -v pdftoppm >/dev/null || { echo "pdftoppm not found: apt-get install poppler-utils" >&2; exit 1; }
-embank-design report --site data/sites/example.toml --format both --data "$data" --out "$out"
+embank-design report --site data/sites/example.toml --format both --data-dir "$data" --out "$out"
 rm -f "$out"/page-*.png
 pdftoppm -r 80 -png "$out/report.pdf" "$out/page"
 pdfinfo "$out/report.pdf" | grep Pages

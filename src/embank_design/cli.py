@@ -343,10 +343,18 @@ def calibrate_fill_command(
     width: Annotated[float, typer.Option(min=0.1, max=20.0, help="Biaxial sample width [m]")] = 2.0,
     height: Annotated[float, typer.Option(min=0.1, max=40.0, help="Biaxial sample height [m]")] = 4.0,
     fit: Annotated[bool, typer.Option(help="Fit the micro-parameters (else: run the tests on the start set)")] = True,
+    model: Annotated[str, typer.Option(help="2d: biaxial tests of the disk fill; 3d: triaxial tests of the sphere fill")] = "2d",
+    rounds: Annotated[int, typer.Option(min=1, max=20, help="3d: most fitting rounds (3 triaxial tests each)")] = 4,
 ) -> None:
     """Fit the fill micro-parameters on element tests: biaxial at 20/50/100 kPa, direct shear on a
-    geogrid chain, chain tension (DESIGN §4.1)."""
+    geogrid chain, chain tension (2d); triaxial at 20/50/100 kPa (3d)."""
     from embank_design.config import RESOLUTIONS
+
+    if model not in ("2d", "3d"):
+        fail(f"model={model!r} is not one of 2d, 3d")
+    if model == "3d":
+        calibrate_fill3d(resolution, seed, data_dir, width, rounds, fit)
+        return
 
     if resolution not in RESOLUTIONS:
         fail(f"resolution={resolution!r} is not one of {', '.join(RESOLUTIONS)}")
@@ -357,6 +365,27 @@ def calibrate_fill_command(
                f"fit {'on' if fit else 'off'}", err=True)
     for p in calibrate_fill(resolution, seed, resolve_data(data_dir), package_copy,
                             log=lambda m: typer.echo(m, err=True), width_m=width, height_m=height, fit=fit):
+        typer.echo(f"wrote {p}")
+
+
+def calibrate_fill3d(resolution: str, seed: int, data_dir: str | None, width: float, rounds: int,
+                     fit: bool) -> None:
+    """`calibrate fill --model 3d`: the triaxial fit, written to data/calibration/element3d/."""
+    from embank_design.calibration.element3d_fit import fit_fill3d, write_record
+    from embank_design.campaign.paths import data_dir as resolve_data
+    from embank_design.embankment.materials3d import PRESETS_3D, preset3d
+
+    if resolution not in PRESETS_3D:
+        fail(f"resolution={resolution!r} is not one of {', '.join(sorted(PRESETS_3D))} (3d presets)")
+    res = preset3d(resolution)
+    if width < 8 * res.r_max_m:
+        fail(f"width={width:g} m: at least {8 * res.r_max_m:g} m (8 sphere diameters) for resolution {resolution}")
+    out = resolve_data(data_dir) / "calibration" / "element3d"
+    typer.echo(f"calibrate fill --model 3d: resolution {resolution}, seed {seed}, sample {width:g} × "
+               f"{2 * width:g} × {width:g} m, {'up to ' + str(rounds) + ' rounds' if fit else 'the start set only'}",
+               err=True)
+    fill, history = fit_fill3d(res, width, seed, rounds if fit else 1, log=lambda m: typer.echo(m, err=True))
+    for p in write_record(history, res, width, seed, out):
         typer.echo(f"wrote {p}")
 
 

@@ -13,9 +13,14 @@ from embank_design.calibration.element3d_triaxial import mohr_coulomb, triaxial
 from embank_design.embankment.materials3d import Fill3D, preset3d
 
 
+# a soft fill (4e6 N/m contacts in series: a long time step) keeps the test short; the machine is
+# the same for any set
+SOFT = Fill3D(kn_N_m=2e6, kt_N_m=1e6, bond_kn_N_m=1e6)
+
+
 @pytest.fixture(scope="module")
 def test50():
-    return triaxial(Fill3D(), preset3d("tiny"), 50.0, 1.0, 2.0, np.random.default_rng(0),
+    return triaxial(SOFT, preset3d("tiny"), 50.0, 1.0, 2.0, np.random.default_rng(0),
                     max_axial_strain=0.02)
 
 
@@ -39,9 +44,8 @@ def test_readings_follow_from_the_curve(test50):
     e = np.interp(half, c.q_kPa.values[:i + 1], c.axial_strain.values[:i + 1])
     assert test50.E50_MPa == pytest.approx(half / e / 1e3, rel=1e-9)
     # the unit weight reported is the spheres' density times the solid fraction
-    fill = Fill3D()
     assert test50.unit_weight_kN_m3 == pytest.approx(
-        fill.density_kg_m3 * (1 - test50.porosity) * 9.81e-3, rel=1e-12)
+        SOFT.density_kg_m3 * (1 - test50.porosity) * 9.81e-3, rel=1e-12)
     assert 0.33 < test50.porosity < 0.45    # a compacted polydisperse packing in a small box
 
 
@@ -59,3 +63,19 @@ def test_bad_input_names_the_parameter():
         triaxial(Fill3D(), preset3d("tiny"), -5.0, 1.0, 2.0, np.random.default_rng(0))
     with pytest.raises(ValueError, match="bond_eps_n"):
         Fill3D(bond_eps_n=0.001)   # DESIGN §5a: a finite failure strain >= 1 %
+
+
+def test_fit_update_moves_each_parameter_toward_its_target():
+    from embank_design.calibration.element3d_fit import TARGETS, update
+
+    got = {"phi_deg": 40.0, "c_kPa": 20.0, "E50_MPa": 15.0, "porosity": 0.41}
+    new = update(SOFT, got)
+    assert new.kn_N_m > SOFT.kn_N_m
+    assert new.kt_N_m / new.kn_N_m == pytest.approx(SOFT.kt_N_m / SOFT.kn_N_m, rel=1e-12)
+    assert new.bond_kn_N_m == pytest.approx(SOFT.bond_kn_N_m * TARGETS["c_kPa"][2] / 20.0)
+    assert new.mu < SOFT.mu and new.porosity == 0.41
+    # at its targets the update is a fixed point
+    at = {"phi_deg": TARGETS["phi_deg"][2], "c_kPa": TARGETS["c_kPa"][2],
+          "E50_MPa": TARGETS["E50_MPa"][2], "porosity": SOFT.porosity}
+    same = update(SOFT, at)
+    assert same.kn_N_m == pytest.approx(SOFT.kn_N_m) and same.mu == pytest.approx(SOFT.mu)

@@ -1,8 +1,10 @@
 """Micro-parameters of the 3D fill and its sphere sizes (DESIGN §4a, §5a).
 
-These are the parameters the 3D element tests (calibration/element3d_*.py) are run with and
-will be fitted on; until that fit is done (issue 24) the values here are a starting point, not
-a calibration, and say so (`calibrated = False`). The sphere density is raised above the grain
+These are the parameters the 3D element tests (calibration/element3d_*.py) start from and are
+fitted on (`embank-design calibrate fill --model 3d`, data/calibration/element3d/); the values
+here are the start of that fit, set from an exploratory sweep (bench/results/
+2026-12-22_element3d_sweep.jsonl: E50 ∝ kn^0.6–0.8, c ∝ the cohesive bond's stiffness), not a
+calibration, and say so (`calibrated = False`). The sphere density is raised above the grain
 density so that the packing's porosity (0.35–0.40, higher than a graded gravel's) gives the
 fill's real unit weight: rho_s = gamma/(g·(1 − n)).
 """
@@ -25,14 +27,14 @@ class Fill3D:
     (re-forming, kernels/contacts.py); bond_kn_N_m, bond_eps_n, bond_eps_t : the cohesive bond;
     coh_f_N, coh_gap_m : the adhesion."""
 
-    kn_N_m: float = 2.0e6
-    kt_N_m: float = 1.0e6
+    kn_N_m: float = 5.0e7
+    kt_N_m: float = 2.5e7
     mu: float = 0.5
     mu_r: float = 0.1
     unit_weight_kN_m3: float = 19.5
     porosity: float = 0.38
     bond_kind: str = "cohesive"
-    bond_kn_N_m: float = 1.0e6
+    bond_kn_N_m: float = 3.0e5
     bond_eps_n: float = 0.01
     bond_eps_t: float = 0.02
     coh_f_N: float = 0.0

@@ -1,0 +1,42 @@
+"""3D element-test chart: triaxial curves, volume change and the Mohr–Coulomb envelope."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from embank_design.plots import style
+
+
+def plot_triaxial3d(curves: pd.DataFrame, peaks: pd.DataFrame, phi_deg: float, c_kPa: float) -> Figure:
+    """curves: sigma3_kPa (target), axial_strain, q_kPa, volumetric_strain; peaks: sigma3_kPa
+    (measured at the peak), peak_sigma1_kPa."""
+    fig = Figure(figsize=(style.FULL_WIDTH_IN, style.FULL_WIDTH_IN * 0.34), layout="constrained")
+    axs = [fig.add_subplot(1, 3, k + 1) for k in range(3)]
+    for k, (s3, g) in enumerate(curves.groupby("sigma3_target_kPa")):
+        axs[0].plot(100 * g.axial_strain, g.q_kPa, color=style.colour(k), label=f"σ3 = {s3:g} kPa")
+        axs[1].plot(100 * g.axial_strain, 100 * g.volumetric_strain, color=style.colour(k))
+    axs[0].set(xlabel="axial strain [%]", ylabel="deviator q [kPa]", title="Triaxial (3D)")
+    axs[0].set_ylim(0, 1.4 * float(curves.q_kPa.max()))
+    axs[0].legend(fontsize="x-small", loc="upper left")
+    axs[1].set(xlabel="axial strain [%]", ylabel="vol. strain [%] (+ compr.)", title="Volume change")
+    ax = axs[2]
+    smax = 0.0
+    for k, row in enumerate(peaks.itertuples()):
+        centre = 0.5 * (row.peak_sigma1_kPa + row.sigma3_kPa)
+        radius = 0.5 * (row.peak_sigma1_kPa - row.sigma3_kPa)
+        a = np.linspace(0, math.pi, 100)
+        ax.plot(centre + radius * np.cos(a), radius * np.sin(a), color=style.colour(k))
+        smax = max(smax, row.peak_sigma1_kPa)
+    s = np.linspace(0, smax, 10)
+    ax.plot(s, c_kPa + s * math.tan(math.radians(phi_deg)), color="k", ls="--",
+            label=f"φ = {phi_deg:.1f}°, c = {c_kPa:.1f} kPa")
+    ax.plot(s, 10.0 + s * math.tan(math.radians(35.0)), color=style.BAND_COLOUR, ls=":",
+            label="target φ = 35°, c = 10 kPa")
+    ax.set(xlabel="σ [kPa]", ylabel="τ [kPa]", title="Mohr–Coulomb (peaks)", aspect="equal")
+    ax.set_ylim(0, 0.8 * smax)
+    ax.legend(fontsize="x-small", loc="upper left")
+    return fig

@@ -1,13 +1,17 @@
-"""Plain forms of the hoisted kernels: the code of dem/kernels before its speed-only edits,
-verbatim but for the names. tests/physics/test_kernel_plain_forms.py checks that the fast kernels
-give bitwise the same numbers (kernel_cache.SAME_NUMBERS_AS relies on it)."""
+"""Plain forms of the kernels. Those of the hoisted kernels are the code of dem/kernels before its
+speed-only edits, verbatim but for the names (wall_contacts without its wall list):
+tests/physics/test_kernel_plain_forms.py checks that the fast kernels give bitwise the same
+numbers (kernel_cache.SAME_NUMBERS_AS relies on it). Those of the kernels never hoisted (side
+shear, the energies) are written from the law, and agree bit for bit where the arithmetic is the
+same, to round-off where it is not (each says which)."""
 
 import math
 
 import numba
+import numpy as np
 
 from embank_design.dem.state import (BOND_CONTACT, E_BOND_BREAK, E_CONTACT_LOSS, E_EXTERNAL, E_FRICTION, E_LOCAL,
-                                     E_VISCOUS)
+                                     E_SIDE_SHEAR, E_VISCOUS)
 
 
 # the helpers the plain forms call, copied here: imported from the code under test, an edit of
@@ -501,3 +505,220 @@ def kick_drift_reset_plain(d, cl, dt, alpha, g, skin, ledger):
                         far = True
                         break
     return far
+
+
+# dem/kernels/contacts.py wall_contacts as first written (commit 4071b0e), walls outer: every
+# disk against every active wall, no wall list and no quick rejection. The walls-outer order is
+# the kernel's since 885ad66 (the ledger sums run wall by wall); a disk still gets its wall forces
+# in wall order and a wall its reactions in disk order, so every number is the kernel's, bit for
+# bit, if the wall list misses no disk that touches or carries history, and the rejection sends
+# no touching disk away.
+@numba.njit
+def wall_contacts_plain(d, walls, nb, mats, dt, ledger):
+    """Add disk–wall contact forces (walls are fixed, infinitely massive line segments)."""
+    n = d.x.shape[0]
+    nw = walls.x0.shape[0]
+    for w in range(nw):
+        walls.fx[w] = 0.0
+        walls.fy[w] = 0.0
+    for w in range(nw):
+        if walls.active[w] == 0:
+            continue
+        aw = walls.mat[w]
+        x0 = walls.x0[w]
+        y0 = walls.y0[w]
+        ex = walls.x1[w] - x0
+        ey = walls.y1[w] - y0
+        L2 = ex * ex + ey * ey
+        for i in range(n):
+            if d.inv_m[i] == 0.0:
+                continue  # a held disk feels no wall
+            ri = d.r[i]
+            ai = d.mat[i]
+            # the point of the segment nearest the disk's centre
+            s = 0.0
+            if L2 > 0.0:
+                s = ((d.x[i] - x0) * ex + (d.y[i] - y0) * ey) / L2
+                s = min(1.0, max(0.0, s))
+            dx = d.x[i] - (x0 + s * ex)
+            dy = d.y[i] - (y0 + s * ey)
+            dist2 = dx * dx + dy * dy
+            if dist2 >= ri * ri or dist2 == 0.0:
+                fs_old = nb.wall_fs[i, w]
+                if fs_old != 0.0:   # the contact opened: its shear spring's energy is released
+                    ledger[E_CONTACT_LOSS] += 0.5 * fs_old * fs_old / mats.ks[aw, ai]
+                    nb.wall_fs[i, w] = 0.0
+                continue
+            dist = math.sqrt(dist2)
+            nx = dx / dist
+            ny = dy / dist
+            overlap = ri - dist
+            kn = mats.kn[aw, ai]
+            ks = mats.ks[aw, ai]
+            vn = d.vx[i] * nx + d.vy[i] * ny
+            vt = -d.vx[i] * ny + d.vy[i] * nx - ri * d.w[i]
+            m_eff = d.m[i]
+            cn = _damping(mats.beta_n[aw, ai], mats.gamma_n[aw, ai], m_eff, kn)
+            ct = _damping(mats.beta_t[aw, ai], mats.gamma_t[aw, ai], m_eff, ks)
+            fn_el = kn * overlap
+            fs = nb.wall_fs[i, w] - ks * vt * dt
+            cap = mats.mu[aw, ai] * fn_el
+            afs = abs(fs)
+            if afs > cap:
+                ledger[E_FRICTION] += cap * (afs - cap) / ks
+                fs = cap if fs > 0.0 else -cap
+            nb.wall_fs[i, w] = fs
+            fn = fn_el - cn * vn
+            ft = fs - ct * vt
+            ledger[E_VISCOUS] += (cn * vn * vn + ct * vt * vt) * dt
+            fx = fn * nx - ft * ny
+            fy = fn * ny + ft * nx
+            d.fx[i] += fx
+            d.fy[i] += fy
+            d.tq[i] -= ri * ft
+            walls.fx[w] -= fx
+            walls.fy[w] -= fy
+
+
+# Side shear written from the law (kernels/side_shear.py Notes), not copied: the spring holds
+# F = −k·u with u = x − a; past the cap the anchor follows the disk until the spring holds F_max,
+# and the slip (how far the anchor moved, |u| − F_max/k) dissipates F_max × slip. The kernel
+# scales the force instead; the two agree to round-off, not bit for bit.
+@numba.njit
+def side_shear_plain(d, side, ledger):
+    """Add the side-shear drag of every disk with k > 0; book plastic slip in the ledger."""
+    for i in range(side.k.shape[0]):
+        k = side.k[i]
+        if k <= 0.0:
+            continue
+        ux = d.x[i] - side.ax[i]
+        uy = d.y[i] - side.ay[i]
+        u = math.sqrt(ux * ux + uy * uy)
+        fm = side.fmax[i]
+        if k * u > fm:
+            u_el = fm / k                       # the spring's stretch at the cap
+            ledger[E_SIDE_SHEAR] += fm * (u - u_el)
+            side.ax[i] = d.x[i] - ux * (u_el / u)
+            side.ay[i] = d.y[i] - uy * (u_el / u)
+            ux = d.x[i] - side.ax[i]
+            uy = d.y[i] - side.ay[i]
+        d.fx[i] += -k * ux
+        d.fy[i] += -k * uy
+
+
+@numba.njit
+def side_shear_elastic_energy_plain(d, side):
+    """Elastic energy in the side springs, ½·k·|x − a|² over the disks with k > 0 [J/m]."""
+    e = 0.0
+    for i in range(side.k.shape[0]):
+        if side.k[i] > 0.0:
+            ux = d.x[i] - side.ax[i]
+            uy = d.y[i] - side.ay[i]
+            e += 0.5 * side.k[i] * (ux * ux + uy * uy)
+    return e
+
+
+@numba.njit
+def rolling_elastic_energy_plain(d, nb, mats, roll):
+    """½·M_r²/k_r over every listed pair, k_r = ks·R*², R* = ri·rj/(ri + rj) [J/m]. The moments
+    must be those of the list's slots (carried after the last rebuild)."""
+    e = 0.0
+    for i in range(d.x.shape[0]):
+        for k in range(nb.n[i]):
+            j = nb.j[i, k]
+            rstar = d.r[i] * d.r[j] / (d.r[i] + d.r[j])
+            kr = mats.ks[d.mat[i], d.mat[j]] * rstar * rstar
+            e += 0.5 * roll.mr[i, k] * roll.mr[i, k] / kr
+    return e
+
+
+@numba.njit
+def bond_elastic_energy_plain(d, bonds):
+    """Elastic energy of the intact bonds, with the stiffnesses of the bond law
+    (bond_forces_plain): ½·Fn²/kn + ½·Fs²/ks (+ ½·M²/km for a parallel bond that bends) [J/m]."""
+    e = 0.0
+    for b in range(bonds.i.shape[0]):
+        if bonds.broken[b] != 0:
+            continue
+        if bonds.kind[b] == BOND_CONTACT:
+            kn = bonds.kn[b]
+            ks = bonds.ks[b]
+            km = 0.0
+        else:
+            rad = bonds.rad[b]
+            area = 2.0 * rad
+            inertia = 2.0 * rad * rad * rad / 3.0
+            kn = bonds.kn[b] * area
+            ks = bonds.ks[b] * area
+            km = bonds.kn[b] * inertia * bonds.mscale[b]
+        e += 0.5 * bonds.fn[b] * bonds.fn[b] / kn + 0.5 * bonds.fs[b] * bonds.fs[b] / ks
+        if km > 0.0:
+            e += 0.5 * bonds.mom[b] * bonds.mom[b] / km
+    return e
+
+
+# The state's energies written from their definitions. Kinetic and gravity terms and the disk
+# pairs are the kernel's operations in its order (bit for bit); the wall overlaps are found as
+# wall_contacts_plain finds them (nearest point of the segment, a disk centred on the wall has
+# no normal and no contact), so that the energy counts exactly the contacts the force kernel
+# acts on; the kernel subtracts s·e from x − x0 instead, equal to round-off.
+@numba.njit
+def state_energies_plain(d, cl, walls, nb, mats, bonds, g):
+    """[kinetic translation, kinetic rotation, gravity potential, contact elastic, sum of contact
+    normal forces, number of contacts] [J/m, J/m, J/m, J/m, N/m, -]."""
+    out = np.zeros(6)
+    n = d.x.shape[0]
+    for i in range(n):
+        if d.clump[i] >= 0 or d.inv_m[i] == 0.0:
+            continue  # a member moves with its clump (counted below); a held disk is scenery
+        out[0] += 0.5 * d.m[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i])
+        out[1] += 0.5 * (1.0 / d.inv_I[i]) * (d.w[i] * d.w[i])
+        out[2] += d.m[i] * g * d.y[i]
+    for c in range(cl.x.shape[0]):
+        out[0] += 0.5 * cl.m[c] * (cl.vx[c] * cl.vx[c] + cl.vy[c] * cl.vy[c])
+        out[1] += 0.5 * cl.I[c] * (cl.w[c] * cl.w[c])
+        out[2] += cl.m[c] * g * cl.y[c]
+    for i in range(n):
+        ai = d.mat[i]
+        for k in range(nb.n[i]):
+            j = nb.j[i, k]
+            b = nb.bond[i, k]
+            if b >= 0 and bonds.broken[b] == 0:
+                continue  # an intact contact bond holds the pair: its energy is the bond's
+            dx = d.x[j] - d.x[i]
+            dy = d.y[j] - d.y[i]
+            rs = d.r[i] + d.r[j]
+            dist2 = dx * dx + dy * dy
+            if dist2 >= rs * rs:
+                continue
+            aj = d.mat[j]
+            ov = rs - math.sqrt(dist2)
+            kn = mats.kn[ai, aj]
+            out[3] += 0.5 * kn * ov * ov + 0.5 * nb.fs[i, k] * nb.fs[i, k] / mats.ks[ai, aj]
+            out[4] += kn * ov
+            out[5] += 1.0
+        if d.inv_m[i] == 0.0:
+            continue  # a held disk feels no wall
+        for w in range(walls.x0.shape[0]):
+            if walls.active[w] == 0:
+                continue
+            x0 = walls.x0[w]
+            y0 = walls.y0[w]
+            ex = walls.x1[w] - x0
+            ey = walls.y1[w] - y0
+            L2 = ex * ex + ey * ey
+            s = 0.0
+            if L2 > 0.0:
+                s = min(1.0, max(0.0, ((d.x[i] - x0) * ex + (d.y[i] - y0) * ey) / L2))
+            dx = d.x[i] - (x0 + s * ex)
+            dy = d.y[i] - (y0 + s * ey)
+            dist2 = dx * dx + dy * dy
+            if dist2 >= d.r[i] * d.r[i] or dist2 == 0.0:
+                continue
+            aw = walls.mat[w]
+            ov = d.r[i] - math.sqrt(dist2)
+            kn = mats.kn[aw, ai]
+            out[3] += 0.5 * kn * ov * ov + 0.5 * nb.wall_fs[i, w] * nb.wall_fs[i, w] / mats.ks[aw, ai]
+            out[4] += kn * ov
+            out[5] += 1.0
+    return out

@@ -1,10 +1,13 @@
 """Micro-parameters of the 3D fill and its sphere sizes (DESIGN §4a, §5a).
 
-These are the parameters the 3D element tests (calibration/element3d_*.py) start from and are
-fitted on (`embank-design calibrate fill --model 3d`, data/calibration/element3d/); the values
-here are the start of that fit, set from an exploratory sweep (bench/results/
-2026-12-22_element3d_sweep.jsonl: E50 ∝ kn^0.6–0.8, c ∝ the cohesive bond's stiffness), not a
-calibration, and say so (`calibrated = False`). The sphere density is raised above the grain
+The defaults are the result of `embank-design calibrate fill --model 3d --resolution campaign
+--width 1.5` (data/calibration/element3d/fill3d.json, 2026-12-22, packing seed 0, 1.5 × 3 × 1.5 m
+samples of 1568 spheres): phi 35.7° (target 34–36), c 8.9 kPa (8–12), E50 at 50 kPa 38 MPa
+(30–100), unit weight 19.7 kN/m³ (19–20.5), from the exploratory sweep's start
+(bench/results/2026-12-22_element3d_sweep.jsonl) in two rounds. `calibrated` stays False: the
+fill–geogrid direct shear (0.30 ± 0.03), the cohesion law's choice by the at-rest test of the
+built sections, and the seed scatter are still to do (issue 24); and in these samples the
+plate reached 74 kPa of its 100 kPa and sigma3 was held within 7–9 % rms while loading. The sphere density is raised above the grain
 density so that the packing's porosity (0.35–0.40, higher than a graded gravel's) gives the
 fill's real unit weight: rho_s = gamma/(g·(1 − n)).
 """
@@ -27,14 +30,14 @@ class Fill3D:
     (re-forming, kernels/contacts.py); bond_kn_N_m, bond_eps_n, bond_eps_t : the cohesive bond;
     coh_f_N, coh_gap_m : the adhesion."""
 
-    kn_N_m: float = 5.0e7
-    kt_N_m: float = 2.5e7
-    mu: float = 0.5
+    kn_N_m: float = 2.93e7
+    kt_N_m: float = 1.465e7
+    mu: float = 0.511
     mu_r: float = 0.1
     unit_weight_kN_m3: float = 19.5
-    porosity: float = 0.38
+    porosity: float = 0.407
     bond_kind: str = "cohesive"
-    bond_kn_N_m: float = 3.0e5
+    bond_kn_N_m: float = 2.87e5
     bond_eps_n: float = 0.01
     bond_eps_t: float = 0.02
     coh_f_N: float = 0.0

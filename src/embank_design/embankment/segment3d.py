@@ -25,9 +25,9 @@ between nodes of radius r_n when R + r_n ≤ a/√2; the nets here have a = NET_
 r_n = NET_NODE_RADIUS·a, so the largest passing sphere is 0.36·a − ... = 0.72·r_min − 0.7·r_min
 ... see `net_geometry`: it is below r_min, nothing of the fill passes.
 
-Simplifications, stated: the net rows nearest the end walls lie half a spacing from them (the
-mirrored strand across z = 0 is missing: the frictionless plane holds the net's nodes in z
-from one side only); the nets' nodes are 16× heavier during construction (a longer time step;
+Simplifications, stated: the nets' end rows touch the end walls (`_z_rows`), which hold them
+in z from one side only (the mirrored strand of the full model, which would also pull them
+back, is missing); the nets' nodes are 16× heavier during construction (a longer time step;
 CONSTRUCTION_NET_MASS_SCALE) and get their mass back before the release; the contacts carry a
 viscous damping ratio of CONTACT_DAMPING (the 2D build's 0.2), which the impact will set itself.
 """
@@ -57,26 +57,35 @@ GEOGRID = {"strength_N_m": 50e3, "failure_strain": 0.11, "density_kg_m3": 1000.0
 # DESIGN §5: heavier chain disks in 2D); 100 kN/m at 5 %: 2 MN/m per metre against 0.45
 FACING = {"strength_N_m": 100e3, "failure_strain": 0.05, "density_kg_m3": 3000.0}
 FILL_GEOGRID_MU = 0.46 * 0.65    # seed §3.2: interface friction × reduction factor
+# contact stiffness of a net node (in series with the fill's): a net is soft across its plane,
+# and a node as stiff as the fill's spheres (5e7 N/m) would set a time step 3× shorter; at
+# 100 kPa a node carries ~1 kN, an overlap of 0.5 mm
+NET_CONTACT_KN_N_M = 2.0e6
 
 CONTACT_DAMPING = 0.2        # viscous damping ratio of every contact and bond [-] (2D build)
 CONSTRUCTION_NET_MASS_SCALE = 16.0   # net nodes' mass × this while the layers are built [-]
 LAYER_M = 0.6                # lift thickness the geometry must have (DESIGN §5a) [m]
+FOUNDATION_SPACING = 1.5     # foundation sphere spacing in radii [-]
 BASE_MARGIN_M = 1.0          # the foundation extends this far beyond both toes [m]
 COMPACTION_STRESS_PA = 100e3
 COMPACTION_DAMPING = 0.5     # local damping while settling and compacting [-]
-COMPACTION_RELAX = 0.5       # the plate servo's gain (element3d_sample) [-]
+PLATE_SPEED_M_S = 0.2        # the plate's speed far from 100 kPa, proportional to the error
+                             # near it [m/s]: inertial number ~0.01 in a lift (quasi-static); a
+                             # servo on the wall contacts' stiffness alone (element3d_sample)
+                             # crawls on a packing far softer than they are
 COMPACTION_TOL = 0.05        # the plate is done within this fraction of 100 kPa [-]
 COMPACTION_MAX_S = 2.0       # longest plate compaction of one lift [s]
-SETTLE_MAX_S = 2.0           # longest settling of one lift [s]
+SETTLE_MAX_S = 2.0           # longest settling of one lift before its plate [s]
 FINAL_SETTLE_S = 3.0         # longest settling after the release and after bonding [s]
 V_REST_M_S = 0.01            # at rest below this rms speed [m/s]
 V_REST_FINAL_M_S = 2e-3
 LATTICE_GAP = 1.02           # deposit lattice spacing in maximum diameters [-]
-LOOSE_FACTOR = 2.2           # loose deposit height over the height it compacts to [-]
+LOOSE_FACTOR = 2.6           # loose deposit height over the height it compacts to [-]
 MAX_LIFTS = 6
 BOND_GAP = 1e-3              # fill bonds between spheres closer than this gap, in r_min [-]
 AT_REST_S = 1.0              # DESIGN §5a at-rest test [s]
 CHUNK = 50
+_TRACE = False
 
 # bond roles
 ROLE_SOIL, ROLE_GEOGRID, ROLE_FACING, ROLE_ANCHOR = 0, 1, 2, 3
@@ -195,8 +204,9 @@ def _settle(model: Model, max_time_s: float, v_rest_m_s: float, min_time_s: floa
 def _materials(model: Model, fill: Fill3D) -> None:
     b = CONTACT_DAMPING
     model.add_material(Material("fill", fill.kn_N_m, fill.kt_N_m, fill.mu, b, b, mu_r=fill.mu_r))
-    model.add_material(Material("geogrid", fill.kn_N_m, fill.kt_N_m, FILL_GEOGRID_MU, b, b))
-    model.add_material(Material("facing", fill.kn_N_m, fill.kt_N_m, fill.mu, b, b))
+    kn, kt = NET_CONTACT_KN_N_M, 0.5 * NET_CONTACT_KN_N_M
+    model.add_material(Material("geogrid", kn, kt, FILL_GEOGRID_MU, b, b))
+    model.add_material(Material("facing", kn, kt, fill.mu, b, b))
     model.add_material(Material("wall", fill.kn_N_m, fill.kt_N_m, 0.0, b, b))
     model.set_pair("fill", "geogrid", mu=FILL_GEOGRID_MU, mu_r=0.0)
 
@@ -238,9 +248,15 @@ class _Section:
 
 
 def _foundation(model: Model, sec: _Section, half_length_m: float, r_m: float) -> np.ndarray:
+    """A rough base: fixed spheres of radius r_m at y = −r_m on a square grid of spacing
+    FOUNDATION_SPACING·r_m over the foundation and the whole length (fixed spheres may overlap:
+    they feel nothing; the grid's openings let nothing of the fill or the nets through), and a
+    floor plane under them. A flat wall would let the bottom spheres roll on it like bearings."""
     g = sec.g
-    x = np.arange(-BASE_MARGIN_M + r_m, g.base_width_m + BASE_MARGIN_M, 2.0 * r_m)
-    z = np.arange(r_m, half_length_m - 0.5 * r_m, 2.0 * r_m)
+    step = FOUNDATION_SPACING * r_m
+    x = np.arange(-BASE_MARGIN_M, g.base_width_m + BASE_MARGIN_M + 0.5 * step, step)
+    nz = int(math.ceil(half_length_m / step))
+    z = np.linspace(0.0, half_length_m, nz + 1)
     X, Z = np.meshgrid(x, z, indexing="ij")
     idx = model.add_spheres(X.ravel(), -r_m, Z.ravel(), r_m, 2000.0, "fill", st.GROUP_OTHER,
                             fixed=True)
@@ -248,32 +264,49 @@ def _foundation(model: Model, sec: _Section, half_length_m: float, r_m: float) -
     return idx
 
 
-def _z_rows(half_length_m: float, a: float) -> int:
-    """Rows of a net along z at a/2 + k·a, the last at least a/2 inside the far wall."""
-    return max(int(math.floor(half_length_m / a + 1e-9)), 1)
+def _z_rows(half_length_m: float, a: float, rn: float) -> tuple[int, float]:
+    """Rows of a net along z: n rows at spacing a_z ≤ a from z = r_n to L − r_n, the end rows
+    touching the end walls. A row half a spacing off a wall leaves a gap that a fill sphere
+    wedges into, pushing the row away from the wall; a tension-only net then folds up along z
+    (measured: the facing 20 % shorter after the release, fill out through the gap), because
+    the mirrored strand that would hold the row in the full model is missing."""
+    n = max(int(math.ceil((half_length_m - 2.0 * rn) / a - 1e-9)), 1) + 1
+    return n, (half_length_m - 2.0 * rn) / (n - 1)
 
 
-def _add_net(model: Model, origin, u_dir, n_u: int, n_v: int, a: float, rn: float,
+def _add_net(model: Model, origin, u_dir, n_u: int, a_u: float, n_v: int, a_v: float, rn: float,
              props: dict, material: str, group: int, fixed: bool):
-    first = model.n_spheres
-    grid = nets.net_grid(origin, u_dir, (0.0, 0.0, 1.0), n_u, n_v, a, rn, props["strength_N_m"],
-                         props["failure_strain"], 0.0, first_id=first)
-    idx = model.add_spheres(grid.x, grid.y, grid.z, rn, props["density_kg_m3"], material, group,
+    """A net of n_u × n_v nodes (u along u_dir at spacing a_u, v along z at a_v) with strands
+    calibrated to the product (dem3d/nets.py Notes, per direction: a strand along u carries a
+    strip of width a_v, F_f = T·a_v, kn = T·a_v/(ε_f·a_u)). Returns node ids [n_v, n_u] and
+    the bond ids."""
+    o = np.asarray(origin, dtype=float)
+    u = np.asarray(u_dir, dtype=float)
+    iu, iv = np.meshgrid(np.arange(n_u), np.arange(n_v))
+    p = o + a_u * iu.ravel()[:, None] * u + a_v * iv.ravel()[:, None] * np.array([0.0, 0.0, 1.0])
+    idx = model.add_spheres(p[:, 0], p[:, 1], p[:, 2], rn, props["density_kg_m3"], material, group,
                             fixed=fixed)
+    ids = idx.reshape(n_v, n_u)
+    t, ef = props["strength_N_m"], props["failure_strain"]
+    i = np.concatenate([ids[:, :-1].ravel(), ids[:-1, :].ravel()])
+    j = np.concatenate([ids[:, 1:].ravel(), ids[1:, :].ravel()])
+    n_along_u = ids[:, :-1].size
+    d0 = np.where(np.arange(len(i)) < n_along_u, a_u, a_v)
+    width = np.where(np.arange(len(i)) < n_along_u, a_v, a_u)
+    kn = t * width / (ef * d0)
     m_node = float(model.s.m[idx[0]])
-    b = grid.bonds
-    b.gamma[:] = 2.0 * CONTACT_DAMPING * np.sqrt(b.kn / (0.5 * m_node))
-    bidx = model.add_bonds(b)
-    return idx.reshape(n_v, n_u), bidx
+    b = nets.net_bonds(i, j, d0, kn, ef, 2.0 * CONTACT_DAMPING * np.sqrt(kn / (0.5 * m_node)))
+    return ids, model.add_bonds(b)
 
 
 def _tie(model: Model, a_idx: np.ndarray, b_idx: np.ndarray, props: dict, a: float) -> np.ndarray:
     """Net bonds from each sphere of a_idx to the nearest (in z) of b_idx, at the present
-    distance."""
+    distance, each as strong as a strand carrying a strip of width a [m] (the rows' spacing):
+    it ruptures at T·a."""
     s = model.s
     j = b_idx[np.argmin(np.abs(s.z[a_idx][:, None] - s.z[b_idx][None, :]), axis=1)]
     d = np.sqrt((s.x[j] - s.x[a_idx]) ** 2 + (s.y[j] - s.y[a_idx]) ** 2 + (s.z[j] - s.z[a_idx]) ** 2)
-    kn = nets.strand_stiffness(props["strength_N_m"], props["failure_strain"], a)
+    kn = props["strength_N_m"] * a / (props["failure_strain"] * d)
     m_eff = 0.5 * np.minimum(s.m[a_idx], s.m[j])
     b = nets.net_bonds(a_idx, j, d, kn, props["failure_strain"],
                        2.0 * CONTACT_DAMPING * np.sqrt(kn / m_eff))
@@ -304,10 +337,10 @@ def _deposit(model: Model, sec: _Section, y_lo: float, y_hi: float, clear_m: flo
 
 def _plate_compact(model: Model, plate: int, sec: _Section, half_length_m: float,
                    fill_mask, res: Resolution3D) -> float:
-    """Press the horizontal plate (a wall, normal −y) onto the fill to 100 kPa by a servo
-    (element3d_sample._run_servo's law) and lift it off; returns the stress reached [Pa].
+    """Press the horizontal plate (a wall, normal −y) onto the fill to 100 kPa and lift it off; returns the stress reached [Pa].
     The stress is read from the fill spheres' overlaps with the plate (kn·δ), not from the
-    wall's reaction, which also holds the held facing nodes the plate passes."""
+    wall's reaction, which also holds the held facing nodes the plate passes. The plate moves
+    at PLATE_SPEED_M_S × the relative stress error (capped at ±1)."""
     s = model.s
     soil = fill_mask()
     top = float(np.max(s.y[soil] + s.r[soil]))
@@ -315,7 +348,6 @@ def _plate_compact(model: Model, plate: int, sec: _Section, half_length_m: float
     w.py[plate] = top
     model.set_wall(plate, active=True, velocity=(0.0, 0.0, 0.0))
     kn = model.mats.kn[model.materials.id("fill"), model.materials.id("wall")]
-    max_step = 0.05 * res.r_min_m
     t_end = model.time_s + COMPACTION_MAX_S
     sigma = 0.0
     while model.time_s < t_end:
@@ -329,12 +361,14 @@ def _plate_compact(model: Model, plate: int, sec: _Section, half_length_m: float
         if abs(sigma - COMPACTION_STRESS_PA) < COMPACTION_TOL * COMPACTION_STRESS_PA \
                 and model.unbalanced_force_ratio() < 20.0:
             break
-        k_w = max(int(touch.sum()), 1) * kn
-        step = COMPACTION_RELAX * (COMPACTION_STRESS_PA - sigma) * area / k_w
-        step = float(np.clip(step, -max_step, max_step))
-        model.set_wall(plate, velocity=(0.0, -step / (CHUNK * model.dt), 0.0))
+        v = PLATE_SPEED_M_S * float(np.clip((COMPACTION_STRESS_PA - sigma) / COMPACTION_STRESS_PA,
+                                            -1.0, 1.0))
+        model.set_wall(plate, velocity=(0.0, -v, 0.0))
         model.run(CHUNK, chunk=CHUNK)
     model.set_wall(plate, active=False, velocity=(0.0, 0.0, 0.0))
+    if _TRACE:
+        print(f"  plate {sigma / 1e3:.1f} kPa after {model.time_s - t_end + COMPACTION_MAX_S:.2f} s, "
+              f"travel {top - yp:.3f} m, touching {int(touch.sum())}", flush=True)
     return sigma
 
 
@@ -381,7 +415,7 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
              model.add_wall(tuple(sec.p_dn), tuple(sec.n_dn), "wall")]
     plate = model.add_wall((0.0, g.height_m + 1.0, 0.0), (0.0, -1.0, 0.0), "wall")
     model.set_wall(plate, active=False)
-    n_v = _z_rows(half_length_m, a)
+    n_v, a_z = _z_rows(half_length_m, a, rn)     # every net's rows along z, aligned
 
     def remap(new_id):
         for d in (grids, panels):
@@ -394,11 +428,10 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
         x1 = sec.x_at(yg, DOWNHILL, 3.0 * rn)
         n_u = int(math.ceil((x1 - x0) / a)) + 1
         a_g = (x1 - x0) / (n_u - 1)
-        n_vg = _z_rows(half_length_m, a_g)
-        ids, bidx = _add_net(model, (x0, yg, a_g / 2), (1.0, 0.0, 0.0), n_u, n_vg, a_g, rn,
+        ids, bidx = _add_net(model, (x0, yg, rn), (1.0, 0.0, 0.0), n_u, a_g, n_v, a_z, rn,
                              GEOGRID, "geogrid", st.GROUP_GEOGRID, fixed=False)
-        net_list.append({"kind": "geogrid", "layer": layer, "side": -1, "n_u": n_u, "n_v": n_vg,
-                         "spacing_m": a_g})
+        net_list.append({"kind": "geogrid", "layer": layer, "side": -1, "n_u": n_u, "n_v": n_v,
+                         "spacing_u_m": a_g, "spacing_z_m": a_z})
         tags.spheres(ids.ravel(), layer, net=len(net_list) - 1)
         tags.bonds(bidx, ROLE_GEOGRID, layer)
         grids[layer] = ids
@@ -414,11 +447,10 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
                          y0, 0.0]) + 0.5 * a_f * s_dir + rn * nrm
         if layer == 0:      # the foot row clear of the foundation's spheres (tops at y = 0)
             foot += max(rn + 2e-3 - foot[1], 0.0) / s_dir[1] * s_dir
-        n_vf = _z_rows(half_length_m, a_f)
-        ids, bidx = _add_net(model, foot + np.array([0.0, 0.0, a_f / 2]), s_dir, n_u, n_vf, a_f,
+        ids, bidx = _add_net(model, foot + np.array([0.0, 0.0, rn]), s_dir, n_u, a_f, n_v, a_z,
                              rn, FACING, "facing", st.GROUP_FACING, fixed=True)
-        net_list.append({"kind": "facing", "layer": layer, "side": side, "n_u": n_u, "n_v": n_vf,
-                         "spacing_m": a_f})
+        net_list.append({"kind": "facing", "layer": layer, "side": side, "n_u": n_u, "n_v": n_v,
+                         "spacing_u_m": a_f, "spacing_z_m": a_z})
         tags.spheres(ids.ravel(), layer, side, net=len(net_list) - 1)
         tags.bonds(bidx, ROLE_FACING, layer)
         panels[(layer, side)] = ids
@@ -437,9 +469,9 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
             foot = panels[(k, side)][:, 0]
             if reinforced:      # the panel's foot tied to the geogrid it stands on
                 end = grids[k - 1][:, 0 if side == UPHILL else -1]
-                tags.bonds(_tie(model, foot, end, GEOGRID, a), ROLE_ANCHOR, k)
+                tags.bonds(_tie(model, foot, end, GEOGRID, a_z), ROLE_ANCHOR, k)
             elif k > 0:          # unreinforced: the mesh panels tied to each other
-                tags.bonds(_tie(model, foot, panels[(k - 1, side)][:, -1], FACING, a),
+                tags.bonds(_tie(model, foot, panels[(k - 1, side)][:, -1], FACING, a_z),
                            ROLE_FACING, k)
         net_nodes = np.flatnonzero(np.isin(model.s.group, (st.GROUP_GEOGRID, st.GROUP_FACING)))
         _scale_mass(model, net_nodes, CONSTRUCTION_NET_MASS_SCALE)
@@ -477,7 +509,7 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
             lay_geogrid(y1, k)
             for side in (UPHILL, DOWNHILL):
                 end = grids[k][:, 0 if side == UPHILL else -1]
-                tags.bonds(_tie(model, end, panels[(k, side)][:, -1], GEOGRID, a), ROLE_ANCHOR, k)
+                tags.bonds(_tie(model, end, panels[(k, side)][:, -1], GEOGRID, a_z), ROLE_ANCHOR, k)
         if progress is not None:
             progress(k + 1, g.n_layers)
     # release the formwork: the facing free, the face walls off, the section re-settles
@@ -487,6 +519,7 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
         model.set_wall(w, active=False)
     model.set_phase(local_damping=COMPACTION_DAMPING, dt_safety=0.25)
     _settle(model, FINAL_SETTLE_S, V_REST_FINAL_M_S)
+    broken_in_construction = int(model.bonds.broken.sum())     # the release included
     lost = _stray(model, sec, half_length_m, res)
     n_lost += int(lost.sum())
     if lost.any():
@@ -496,7 +529,7 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
     if fill.bond_kind == "adhesion":
         model.set_pair("fill", "fill", coh_f=fill.coh_f_N, coh_gap=fill.coh_gap_m)
     ratio = _settle(model, FINAL_SETTLE_S, V_REST_FINAL_M_S)
-    broken_before = int(model.bonds.broken.sum())
+    broken_after_bonding = int(model.bonds.broken.sum()) - broken_in_construction
     drift = at_rest_drift(model, AT_REST_S)
     layer, side, net, role, blayer = tags.flat()
     seg = Segment(model, spec, seed, half_length_m, layer, side, net, role, blayer, net_list)
@@ -506,12 +539,17 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
         "model": "3d", "segment_version": SEGMENT_VERSION, "reinforced": reinforced,
         "half_length_m": half_length_m, "resolution": res.name,
         "porosity": n_fill,
+        "porosity_core": porosity(seg, z_margin_m=2.0 * res.r_max_m),
         "unit_weight_kN_m3": fill.density_kg_m3 * (1.0 - n_fill) * 9.81e-3,
         "n_particles": int(model.n_spheres),
         "n_particles_by_group": {name: int(np.sum(groups == gi)) for gi, name in
                                  enumerate(st.GROUP_NAMES) if np.any(groups == gi)},
         "n_fill_bonds": n_bonds, "n_bonds": int(len(model.bonds.i)),
-        "bonds_broken_before_at_rest": broken_before,
+        "bonds_broken_in_construction": broken_in_construction,
+        "bonds_broken_after_bonding": broken_after_bonding,
+        "broken_by_role": {ROLE_NAMES[r]: int(np.sum(model.bonds.broken[role == r]))
+                           for r in range(len(ROLE_NAMES))},
+        "plate_stress_kPa": [round(p / 1e3, 1) for p in plate_stresses],
         "plate_stress_min_kPa": min(plate_stresses) / 1e3 if plate_stresses else 0.0,
         "plate_stress_max_kPa": max(plate_stresses) / 1e3 if plate_stresses else 0.0,
         "n_lifts": len(plate_stresses),
@@ -526,10 +564,12 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
 
 
 def _stray(model: Model, sec: _Section, half_length_m: float, res: Resolution3D) -> np.ndarray:
-    """Fill spheres lost: beyond the foundation, under its top, out of the segment, far above."""
+    """Fill spheres lost: beyond the foundation, under its top, out of the segment, far above,
+    or out through the facing (centre more than r_max outside a face plane)."""
     s, g = model.s, sec.g
     out = ((s.x < -BASE_MARGIN_M) | (s.x > g.base_width_m + BASE_MARGIN_M) | (s.y < -res.r_max_m)
-           | (s.y > g.height_m + 2.0) | (s.z < 0.0) | (s.z > half_length_m))
+           | (s.y > g.height_m + 2.0) | (s.z < 0.0) | (s.z > half_length_m)
+           | (sec.dist(s.x, s.y, UPHILL) < -res.r_max_m) | (sec.dist(s.x, s.y, DOWNHILL) < -res.r_max_m))
     return out & (s.group == st.GROUP_SOIL)
 
 
@@ -559,34 +599,42 @@ def _fill_bonds(model: Model, fill: Fill3D, res: Resolution3D, tags: _Tags) -> i
 
 def at_rest_drift(model: Model, time_s: float) -> dict:
     """Leave the model for `time_s` [s] with no local damping (contact and bond dashpots only);
-    report how far the free spheres moved (median, 99th percentile, largest [m]) and the bonds
-    broken meanwhile (DESIGN §5a: none, and drift below 1 mm)."""
+    report how far the free spheres moved (median, 99th percentile, largest [m]), the fill's
+    and the nets' apart, and the bonds broken meanwhile (DESIGN §5a: none, drift below 1 mm)."""
     s = model.s
     free = s.inv_m > 0
-    p0 = np.stack([s.x[free], s.y[free], s.z[free]]).copy()
+    p0 = np.stack([s.x, s.y, s.z]).copy()
     broken0 = int(model.bonds.broken.sum())
     model.set_phase(local_damping=0.0, dt_safety=0.25)
     model.run(time_s=time_s, chunk=1000)
     s = model.s
-    u = np.linalg.norm(np.stack([s.x[free], s.y[free], s.z[free]]) - p0, axis=0)
-    role_broken = int(model.bonds.broken.sum()) - broken0
-    return {"at_rest_time_s": time_s, "drift_median_m": float(np.median(u)),
-            "drift_p99_m": float(np.percentile(u, 99)), "drift_max_m": float(u.max()),
-            "at_rest_bonds_broken": role_broken}
+    u = np.linalg.norm(np.stack([s.x, s.y, s.z]) - p0, axis=0)
+    out = {"at_rest_time_s": time_s,
+           "at_rest_bonds_broken": int(model.bonds.broken.sum()) - broken0}
+    for name, sel in (("", free), ("_fill", free & (s.group == st.GROUP_SOIL)),
+                      ("_nets", free & np.isin(s.group, (st.GROUP_GEOGRID, st.GROUP_FACING)))):
+        v = u[sel] if sel.any() else np.zeros(1)
+        out[f"drift{name}_median_m"] = float(np.median(v))
+        out[f"drift{name}_p99_m"] = float(np.percentile(v, 99))
+        out[f"drift{name}_max_m"] = float(v.max())
+    return out
 
 
-def porosity(seg: Segment, inset_m: float = 0.15) -> float:
-    """Porosity of the fill in a window inside the section, 0.1–0.9 of its height and its
-    whole length (sphere centres inside count whole; geogrid nodes count as solid, as in 2D)."""
+def porosity(seg: Segment, inset_m: float = 0.15, z_margin_m: float = 0.0) -> float:
+    """Porosity of the fill in a window inside the section: inset_m [m] inside both faces,
+    0.1–0.9 of its height, the segment's length but z_margin_m [m] off each end wall (the walls
+    loosen the packing next to them: in a short segment that is a good part of its volume).
+    Sphere centres inside count whole; geogrid nodes count as solid, as in 2D."""
     g = seg.spec.geometry
     sec = _Section(seg.spec)
     s = seg.model.s
     y_lo, y_hi = 0.1 * g.height_m, 0.9 * g.height_m
     sel = np.isin(s.group, (st.GROUP_SOIL, st.GROUP_GEOGRID)) & (s.y > y_lo) & (s.y < y_hi)
     sel &= (sec.dist(s.x, s.y, UPHILL) > inset_m) & (sec.dist(s.x, s.y, DOWNHILL) > inset_m)
+    sel &= (s.z > z_margin_m) & (s.z < seg.half_length_m - z_margin_m)
     vol_s = float(np.sum(4.0 / 3.0 * math.pi * s.r[sel] ** 3))
     ys = np.linspace(y_lo, y_hi, 200)
     widths = np.array([max(sec.x_at(v, DOWNHILL, inset_m) - sec.x_at(v, UPHILL, inset_m), 0.0)
                        for v in ys])
-    vol = float(np.trapezoid(widths, ys)) * seg.half_length_m
+    vol = float(np.trapezoid(widths, ys)) * (seg.half_length_m - 2.0 * z_margin_m)
     return 1.0 - vol_s / vol

@@ -47,11 +47,17 @@ def test_the_segment_lies_inside_the_section_and_the_half_space(seg):
         assert sec.dist(s.x[body], s.y[body], side).min() > -RES.r_max_m
     assert s.y[body].min() > -RES.r_max_m
     assert s.y[body].max() < SPEC.geometry.height_m + RES.r_max_m
-    # the symmetry plane and the far wall: no centre beyond them, overlaps of a contact only
-    free = s.inv_m > 0
-    assert s.z[free].min() > 0.0
-    assert (s.z[free] - s.r[free]).min() > -0.01 * RES.r_min_m
-    assert (s.z[free] + s.r[free]).max() < HALF_LENGTH_M + 0.01 * RES.r_min_m
+    # the symmetry plane and the far wall: no fill centre beyond them (overlaps of a contact
+    # only); the nets' end rows lie just outside, touching them (segment3d._z_rows: the
+    # symmetry condition of a tension-only net), and stay there
+    soil = s.group == st.GROUP_SOIL
+    assert s.z[soil].min() > 0.0 and s.z[soil].max() < HALF_LENGTH_M
+    assert (s.z[soil] - s.r[soil]).min() > -0.01 * RES.r_min_m
+    assert (s.z[soil] + s.r[soil]).max() < HALF_LENGTH_M + 0.01 * RES.r_min_m
+    rn = seg.info["net_node_radius_m"]
+    nets_ = np.isin(s.group, (st.GROUP_GEOGRID, st.GROUP_FACING))
+    assert s.z[nets_].min() > -rn * 1.01 and s.z[nets_].max() < HALF_LENGTH_M + rn * 1.01
+    assert np.all(s.z[s.inv_m > 0][~nets_[s.inv_m > 0]] > 0.0)
     assert seg.info["lost_spheres"] == 0
 
 
@@ -84,7 +90,8 @@ def test_no_fill_sphere_passes_a_geogrid_it_was_deposited_above(seg):
         """Heights of the four net nodes nearest (in plan) to each sphere: the net under a
         sphere lies between them; it drapes into the trimmed layer's hollows (by up to 0.17 m
         measured), so one nearest node alone may be on a hollow's rim."""
-        d2 = (s.x[spheres, None] - s.x[grid][None, :]) ** 2 + (s.z[spheres, None] - s.z[grid][None, :]) ** 2
+        d2 = ((s.x[spheres, None] - s.x[grid][None, :]) ** 2
+              + (s.z[spheres, None] - s.z[grid][None, :]) ** 2)
         return s.y[grid][np.argsort(d2, axis=1)[:, :4]]
 
     for layer in range(-1, SPEC.geometry.n_layers):
@@ -118,22 +125,19 @@ def test_porosity_and_unit_weight_are_reported_and_plausible(seg):
         assert info[key] > 0 and math.isfinite(info[key]), key
 
 
-def test_the_fill_stands_at_rest(seg):
+def test_the_section_stands_at_rest(seg):
     info = seg.info
-    # DESIGN §5a: no bond broken and drift below 1 mm over 1 s with no local damping; the fill
-    # (measured: p99 0.05 mm, largest 2.4 mm) holds it
+    # DESIGN §5a: no bond broken and drift below 1 mm over 1 s with no local damping.
+    # Measured (seed 0): all free spheres p99 0.08 mm, largest 0.46 mm; the fill p99 3 µm.
+    # Before the nets' end rows sat outside the end walls the facing folded up along z at the
+    # release and the nets' nodes drifted p99 23-29 mm
     assert info["at_rest_bonds_broken"] == 0
+    assert info["drift_p99_m"] < 1e-3
     assert info["drift_fill_p99_m"] < 1e-3
-    assert info["drift_fill_median_m"] < 1e-4
-
-
-@pytest.mark.xfail(strict=True, reason="measured on the tiny segment: the nets' nodes still move "
-                   "at rest (p99 23-29 mm, largest 49 mm over 1 s; the fill's p99 0.05 mm): slack "
-                   "tension-only facing panels slide down the 67 deg faces until taut, and the "
-                   "end rows of the half-model's nets are held in z from one side only")
-def test_the_whole_section_with_its_nets_stands_at_rest(seg):
-    assert seg.info["at_rest_bonds_broken"] == 0
-    assert seg.info["drift_p99_m"] < 1e-3
+    # what the construction broke is reported (measured: 6 geogrid strands of 606, draped
+    # into the trimmed layer's hollows under the next lift's 100 kPa plate)
+    assert info["bonds_broken_after_bonding"] == 0
+    assert info["bonds_broken_in_construction"] < 0.02 * info["n_bonds"]
 
 
 def test_unreinforced_has_no_geogrid_and_its_panels_are_tied(seg_u):
@@ -148,7 +152,8 @@ def test_unreinforced_has_no_geogrid_and_its_panels_are_tied(seg_u):
         assert tied.sum() == len(upper)
     info = seg_u.info
     assert info["reinforced"] is False
-    assert info["at_rest_bonds_broken"] >= 0 and math.isfinite(info["drift_fill_p99_m"])
+    # reported, not required here (the provisional fill; DESIGN §5a wants it to stand)
+    assert info["at_rest_bonds_broken"] >= 0 and math.isfinite(info["drift_p99_m"])
 
 
 @pytest.mark.parametrize("kwargs, name", [

@@ -21,15 +21,16 @@ distance: none starts loaded), it settles again and is left for AT_REST_S with n
 (contact and bond dashpots only): the drift and the bonds broken are reported.
 
 Net retention (dem3d/nets.py): a sphere of radius R passes a square opening of spacing a
-between nodes of radius r_n when R + r_n ≤ a/√2; the nets here have a = NET_SPACING·r_min and
-r_n = NET_NODE_RADIUS·a, so the largest passing sphere is 0.36·a − ... = 0.72·r_min − 0.7·r_min
-... see `net_geometry`: it is below r_min, nothing of the fill passes.
+between nodes of radius r_n when R + r_n ≤ a/√2; the nets here have a = 2·r_min and
+r_n = 0.35·a = 0.7·r_min (`net_geometry`; openings a_u × a_z, both ≤ a), so the largest sphere
+that passes has R = a/√2 − r_n = 0.71·r_min: nothing of the fill passes.
 
-Simplifications, stated: the nets' end rows touch the end walls (`_z_rows`), which hold them
-in z from one side only (the mirrored strand of the full model, which would also pull them
-back, is missing); the nets' nodes are 16× heavier during construction (a longer time step;
-CONSTRUCTION_NET_MASS_SCALE) and get their mass back before the release; the contacts carry a
-viscous damping ratio of CONTACT_DAMPING (the 2D build's 0.2), which the impact will set itself.
+Simplifications, stated: the nets' end rows lie just outside the symmetry plane and the far
+wall, touching them (`_z_rows`: the symmetry condition of a tension-only net), so net nodes
+are the only free spheres at z < 0 or z > half_length_m; the nets' nodes are 16× heavier
+during construction (CONSTRUCTION_NET_MASS_SCALE: a longer time step) and get their mass back
+before the release; the contacts and bonds carry a viscous damping ratio of CONTACT_DAMPING
+(the 2D build's 0.2), which the impact will set for itself.
 """
 
 from __future__ import annotations
@@ -85,7 +86,6 @@ MAX_LIFTS = 6
 BOND_GAP = 1e-3              # fill bonds between spheres closer than this gap, in r_min [-]
 AT_REST_S = 1.0              # DESIGN §5a at-rest test [s]
 CHUNK = 50
-_TRACE = False
 
 # bond roles
 ROLE_SOIL, ROLE_GEOGRID, ROLE_FACING, ROLE_ANCHOR = 0, 1, 2, 3
@@ -265,13 +265,19 @@ def _foundation(model: Model, sec: _Section, half_length_m: float, r_m: float) -
 
 
 def _z_rows(half_length_m: float, a: float, rn: float) -> tuple[int, float]:
-    """Rows of a net along z: n rows at spacing a_z ≤ a from z = r_n to L − r_n, the end rows
-    touching the end walls. A row half a spacing off a wall leaves a gap that a fill sphere
-    wedges into, pushing the row away from the wall; a tension-only net then folds up along z
-    (measured: the facing 20 % shorter after the release, fill out through the gap), because
-    the mirrored strand that would hold the row in the full model is missing."""
-    n = max(int(math.ceil((half_length_m - 2.0 * rn) / a - 1e-9)), 1) + 1
-    return n, (half_length_m - 2.0 * rn) / (n - 1)
+    """Rows of a net along z: n rows at spacing a_z ≤ a from z = −r_n to L + r_n, the end rows
+    just outside the symmetry plane and the far wall, touching them from outside.
+
+    That is the symmetry condition of a tension-only net: in the full model the mirrored strand
+    across the plane pulls the row back when the net contracts in z and goes slack when it is
+    pushed; here the wall pushes the outside row back when the net's tension pulls it in, and
+    lets it go outward freely, and it slides along the frictionless plane as the node on the
+    plane would. Rows inside the walls instead (half a spacing off, or touching from inside)
+    were pulled off them: the facing contracted 15–20 % along z at the release, and the fill
+    went out through the facing and down through the geogrid at the end walls."""
+    span = half_length_m + 2.0 * rn
+    n = max(int(math.ceil(span / a - 1e-9)), 1) + 1
+    return n, span / (n - 1)
 
 
 def _add_net(model: Model, origin, u_dir, n_u: int, a_u: float, n_v: int, a_v: float, rn: float,
@@ -293,6 +299,9 @@ def _add_net(model: Model, origin, u_dir, n_u: int, a_u: float, n_v: int, a_v: f
     n_along_u = ids[:, :-1].size
     d0 = np.where(np.arange(len(i)) < n_along_u, a_u, a_v)
     width = np.where(np.arange(len(i)) < n_along_u, a_v, a_u)
+    edge_row = np.zeros(len(i), bool)          # the rows on the end walls carry half a strip
+    edge_row[:n_along_u] = np.isin(i[:n_along_u], np.concatenate([ids[0], ids[-1]]))
+    width[edge_row] *= 0.5
     kn = t * width / (ef * d0)
     m_node = float(model.s.m[idx[0]])
     b = nets.net_bonds(i, j, d0, kn, ef, 2.0 * CONTACT_DAMPING * np.sqrt(kn / (0.5 * m_node)))
@@ -337,8 +346,8 @@ def _deposit(model: Model, sec: _Section, y_lo: float, y_hi: float, clear_m: flo
 
 def _plate_compact(model: Model, plate: int, sec: _Section, half_length_m: float,
                    fill_mask, res: Resolution3D) -> float:
-    """Press the horizontal plate (a wall, normal −y) onto the fill to 100 kPa and lift it off; returns the stress reached [Pa].
-    The stress is read from the fill spheres' overlaps with the plate (kn·δ), not from the
+    """Press the horizontal plate (a wall, normal −y) onto the fill to 100 kPa and lift it
+    off; returns the stress reached [Pa]. The stress is read from the fill spheres' overlaps with the plate (kn·δ), not from the
     wall's reaction, which also holds the held facing nodes the plate passes. The plate moves
     at PLATE_SPEED_M_S × the relative stress error (capped at ±1)."""
     s = model.s
@@ -366,9 +375,6 @@ def _plate_compact(model: Model, plate: int, sec: _Section, half_length_m: float
         model.set_wall(plate, velocity=(0.0, -v, 0.0))
         model.run(CHUNK, chunk=CHUNK)
     model.set_wall(plate, active=False, velocity=(0.0, 0.0, 0.0))
-    if _TRACE:
-        print(f"  plate {sigma / 1e3:.1f} kPa after {model.time_s - t_end + COMPACTION_MAX_S:.2f} s, "
-              f"travel {top - yp:.3f} m, touching {int(touch.sum())}", flush=True)
     return sigma
 
 
@@ -428,7 +434,7 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
         x1 = sec.x_at(yg, DOWNHILL, 3.0 * rn)
         n_u = int(math.ceil((x1 - x0) / a)) + 1
         a_g = (x1 - x0) / (n_u - 1)
-        ids, bidx = _add_net(model, (x0, yg, rn), (1.0, 0.0, 0.0), n_u, a_g, n_v, a_z, rn,
+        ids, bidx = _add_net(model, (x0, yg, -rn), (1.0, 0.0, 0.0), n_u, a_g, n_v, a_z, rn,
                              GEOGRID, "geogrid", st.GROUP_GEOGRID, fixed=False)
         net_list.append({"kind": "geogrid", "layer": layer, "side": -1, "n_u": n_u, "n_v": n_v,
                          "spacing_u_m": a_g, "spacing_z_m": a_z})
@@ -447,7 +453,7 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
                          y0, 0.0]) + 0.5 * a_f * s_dir + rn * nrm
         if layer == 0:      # the foot row clear of the foundation's spheres (tops at y = 0)
             foot += max(rn + 2e-3 - foot[1], 0.0) / s_dir[1] * s_dir
-        ids, bidx = _add_net(model, foot + np.array([0.0, 0.0, rn]), s_dir, n_u, a_f, n_v, a_z,
+        ids, bidx = _add_net(model, foot + np.array([0.0, 0.0, -rn]), s_dir, n_u, a_f, n_v, a_z,
                              rn, FACING, "facing", st.GROUP_FACING, fixed=True)
         net_list.append({"kind": "facing", "layer": layer, "side": side, "n_u": n_u, "n_v": n_v,
                          "spacing_u_m": a_f, "spacing_z_m": a_z})

@@ -166,3 +166,58 @@ def test_bad_input_names_the_parameter(kwargs, name):
     args.update(kwargs)
     with pytest.raises(ValueError, match=name):
         build_segment(**args)
+
+
+# ---- the build cache (embankment/cache3d.py), on a small hand-made segment: no build --------
+
+def _small_segment():
+    from embank_design.dem3d import nets
+    from embank_design.dem3d.materials import Material
+    from embank_design.dem3d.model import Model
+    from embank_design.embankment.segment3d import Segment
+
+    m = Model()
+    m.add_material(Material("fill", 1e6, 5e5, 0.5, 0.2, 0.2))
+    m.add_material(Material("wall", 1e6, 5e5, 0.0))
+    m.set_pair("fill", "wall", mu=0.0)
+    idx = m.add_spheres([0.0, 0.11, 0.3], [0.06, 0.06, 0.2], [0.1, 0.1, 0.1], 0.06, 2000.0, "fill")
+    m.add_wall((0, 0, 0), (0, 1, 0), "wall")
+    m.add_bonds(nets.net_bonds(idx[:1], idx[1:2], 0.11, 1e5, 0.1, 0.0))
+    m.run(200)
+    n = m.n_spheres
+    return Segment(m, SPEC, 3, 0.6, np.zeros(n, int), np.full(n, -1), np.full(n, -1),
+                   np.zeros(1, int), np.zeros(1, int), nets=[{"kind": "geogrid"}],
+                   info={"porosity": 0.4, "n_particles": n})
+
+
+def test_a_cached_segment_is_the_saved_state(tmp_path, monkeypatch):
+    from embank_design.embankment import cache3d
+
+    monkeypatch.setenv("EMBANK_CACHE_DIR", str(tmp_path))
+    built = []
+
+    def fake_build(*args, **kwargs):
+        built.append(args)
+        return _small_segment()
+
+    monkeypatch.setattr(cache3d, "build_segment", fake_build)
+    first = cache3d.get_segment(SPEC, 3, Fill3D(), RES, 0.6)
+    second = cache3d.get_segment(SPEC, 3, Fill3D(), RES, 0.6)
+    assert len(built) == 1 and first.info["cached"] is False and second.info["cached"] is True
+    ref = _small_segment().model
+    for name in ("s", "walls", "bonds"):
+        for f, a, b in zip(getattr(ref, name)._fields, getattr(ref, name), getattr(second.model, name)):
+            np.testing.assert_array_equal(a, b, err_msg=f"{name}.{f}")
+    assert second.model.time_s == ref.time_s and second.nets == [{"kind": "geogrid"}]
+    # a run from the fresh build's file and one from the cached file give the same numbers
+    first.model.run(300)
+    second.model.run(300)
+    np.testing.assert_array_equal(first.model.s.y, second.model.s.y)
+    # another seed, fill, length or reinforcement is another build
+    keys = {cache3d.segment_key(SPEC, 3, Fill3D(), RES, 0.6),
+            cache3d.segment_key(SPEC, 4, Fill3D(), RES, 0.6),
+            cache3d.segment_key(SPEC, 3, Fill3D(mu=0.4), RES, 0.6),
+            cache3d.segment_key(SPEC, 3, Fill3D(), RES, 0.8),
+            cache3d.segment_key(SPEC, 3, Fill3D(), RES, 0.6, reinforced=False),
+            cache3d.segment_key(SPEC, 3, Fill3D(), preset3d("campaign"), 0.6)}
+    assert len(keys) == 6

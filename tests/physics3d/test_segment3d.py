@@ -151,9 +151,13 @@ def test_unreinforced_has_no_geogrid_and_its_panels_are_tied(seg_u):
         tied = np.isin(b.i[ties], upper) & np.isin(b.j[ties], lower)
         assert tied.sum() == len(upper)
     info = seg_u.info
-    assert info["reinforced"] is False
-    # reported, not required here (the provisional fill; DESIGN §5a wants it to stand)
-    assert info["at_rest_bonds_broken"] >= 0 and math.isfinite(info["drift_p99_m"])
+    assert info["reinforced"] is False and info["bonds_before_release"] is True
+    # it stands (DESIGN §5a) with its cohesion bonded before the release (measured, seed 0:
+    # drift p99 0.64 mm, largest 1.7 mm, 1 bond broken in the release, none at rest; without
+    # it the faces folded out 0.2-0.3 m and the drift was p99 3.8 mm)
+    assert info["at_rest_bonds_broken"] == 0
+    assert info["drift_p99_m"] < 1e-3
+    assert info["lost_spheres"] == 0
 
 
 @pytest.mark.parametrize("kwargs, name", [

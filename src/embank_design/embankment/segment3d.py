@@ -48,7 +48,7 @@ from embank_design.dem3d.materials import Material
 from embank_design.dem3d.model import Model
 from embank_design.embankment.materials3d import Fill3D, Resolution3D
 
-SEGMENT_VERSION = "1"
+SEGMENT_VERSION = "2"
 
 # nets: spacing and node radius in terms of the fill's smallest radius (retention, module Notes)
 NET_SPACING = 2.0            # a = 2·r_min [-]
@@ -390,7 +390,8 @@ def _check_inputs(spec: EmbankmentSpec, seed: int, res: Resolution3D, half_lengt
 
 
 def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution3D,
-                  half_length_m: float, reinforced: bool = True, progress=None) -> Segment:
+                  half_length_m: float, reinforced: bool = True, progress=None,
+                  bonds_before_release: bool | None = None) -> Segment:
     """Construct the half segment z ∈ [0, half_length_m] of the section of `spec`.
 
     spec : the section (its geometry's layers must be LAYER_M = 0.6 m thick)
@@ -400,8 +401,17 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
     half_length_m : length of the half segment along z [m], [6·r_max, 20]
     reinforced : geogrid nets on every layer interface and on the foundation
     progress : called as progress(layer_done, n_layers) after each layer
+    bonds_before_release : also bond the fill inside the formwork, before the release (the 2D
+        builder's order; the fines' cohesion is there while the layers are built); the pairs
+        touching after the release are bonded then, as always. None: for the unreinforced
+        section only. Measured on the tiny section (seed 0): unreinforced without it, the faces
+        fold out 0.2–0.3 m at the release, 10 spheres are lost and the at-rest drift is p99
+        3.8 mm; with it, 1 bond breaks in the release and the drift is p99 0.64 mm; the
+        reinforced one, held by its nets, drifted more with it (p99 1.45 against 0.08 mm)
     """
     _check_inputs(spec, seed, res, half_length_m)
+    if bonds_before_release is None:
+        bonds_before_release = not reinforced
     t0 = time.perf_counter()
     g = spec.geometry
     sec = _Section(spec)
@@ -518,6 +528,8 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
                 tags.bonds(_tie(model, end, panels[(k, side)][:, -1], GEOGRID, a_z), ROLE_ANCHOR, k)
         if progress is not None:
             progress(k + 1, g.n_layers)
+    n_bonds_pre = (_fill_bonds(model, fill, res, tags)
+                   if bonds_before_release and fill.bond_kind == "cohesive" else 0)
     # release the formwork: the facing free, the face walls off, the section re-settles
     facing = np.flatnonzero(model.s.group == st.GROUP_FACING)
     _release(model, facing)
@@ -543,6 +555,7 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
     groups = model.s.group
     seg.info = {
         "model": "3d", "segment_version": SEGMENT_VERSION, "reinforced": reinforced,
+        "bonds_before_release": bool(bonds_before_release),
         "half_length_m": half_length_m, "resolution": res.name,
         "porosity": n_fill,
         "porosity_core": porosity(seg, z_margin_m=2.0 * res.r_max_m),
@@ -550,7 +563,8 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
         "n_particles": int(model.n_spheres),
         "n_particles_by_group": {name: int(np.sum(groups == gi)) for gi, name in
                                  enumerate(st.GROUP_NAMES) if np.any(groups == gi)},
-        "n_fill_bonds": n_bonds, "n_bonds": int(len(model.bonds.i)),
+        "n_fill_bonds": n_bonds + n_bonds_pre, "n_fill_bonds_before_release": n_bonds_pre,
+        "n_bonds": int(len(model.bonds.i)),
         "bonds_broken_in_construction": broken_in_construction,
         "bonds_broken_after_bonding": broken_after_bonding,
         "broken_by_role": {ROLE_NAMES[r]: int(np.sum(model.bonds.broken[role == r]))
@@ -582,9 +596,18 @@ def _stray(model: Model, sec: _Section, half_length_m: float, res: Resolution3D)
 def _fill_bonds(model: Model, fill: Fill3D, res: Resolution3D, tags: _Tags) -> int:
     """Cohesive bonds between touching pairs of fill–fill, fill–facing and fill–foundation at
     their present distance (none starts loaded); the fill–geogrid interface keeps its friction
-    (a 3D net has apertures: the interlock is the packing's, not a bond's)."""
+    (a 3D net has apertures: the interlock is the packing's, not a bond's). Pairs that have
+    an intact cohesive bond already are skipped. Returns the number of bonds made."""
     s = model.s
     i, j, d = nets.touching_pairs(s.x, s.y, s.z, s.r, BOND_GAP * res.r_min_m)
+    b = model.bonds
+    have = (b.kind == st.BOND_COHESIVE) & (b.broken == 0)
+    if have.any():
+        n = np.int64(model.n_spheres)
+        old = (np.minimum(b.i[have], b.j[have]).astype(np.int64) * n
+               + np.maximum(b.i[have], b.j[have]))
+        keep = ~np.isin(i.astype(np.int64) * n + j, old)
+        i, j, d = i[keep], j[keep], d[keep]
     gi, gj = s.group[i], s.group[j]
     partner = (st.GROUP_SOIL, st.GROUP_FACING, st.GROUP_OTHER)
     ok = ((gi == st.GROUP_SOIL) & np.isin(gj, partner)) | ((gj == st.GROUP_SOIL) & np.isin(gi, partner))

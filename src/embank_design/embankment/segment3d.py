@@ -345,7 +345,7 @@ def _deposit(model: Model, sec: _Section, y_lo: float, y_hi: float, clear_m: flo
 
 
 def _plate_compact(model: Model, plate: int, sec: _Section, half_length_m: float,
-                   fill_mask, res: Resolution3D) -> float:
+                   fill_mask) -> float:
     """Press the horizontal plate (a wall, normal −y) onto the fill to 100 kPa and lift it
     off; returns the stress reached [Pa]. The stress is read from the fill spheres' overlaps with the plate (kn·δ), not from the
     wall's reaction, which also holds the held facing nodes the plate passes. The plate moves
@@ -505,8 +505,7 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
             tags.spheres(new, k)
             _settle(model, SETTLE_MAX_S, V_REST_M_S)
             plate_stresses.append(_plate_compact(model, plate, sec, half_length_m,
-                                                 lambda: fill_mask() & (model.s.y > y0 - res.r_max_m),
-                                                 res))
+                                                 lambda: fill_mask() & (model.s.y > y0 - res.r_max_m)))
             s = model.s
             mine = fill_mask() & (s.y > y0)
             if np.percentile(s.y[mine] + s.r[mine], 90) > y1:

@@ -27,6 +27,7 @@ import pandas as pd
 from embank_design.calibration.element3d_sample import (CHUNK, LATERAL, SHEAR_DAMPING, TOP,
                                                         make_sample)
 from embank_design.calibration.element_biaxial import mohr_coulomb  # noqa: F401  (re-exported)
+from embank_design.calibration.element_curve import CompressionReadings
 from embank_design.config import check_range
 from embank_design.embankment.materials3d import Fill3D, Resolution3D
 
@@ -38,7 +39,7 @@ LOADING_INTEGRAL = 0.1     # lateral servo integral gain [-] (element3d_sample.B
 
 
 @dataclass
-class Triaxial:
+class Triaxial(CompressionReadings):
     sigma3_kPa: float
     curve: pd.DataFrame        # axial_strain, lateral_strain, volumetric_strain, sigma1_kPa, sigma3_kPa, q_kPa
     porosity: float
@@ -47,28 +48,6 @@ class Triaxial:
     inertial_number: float
     strain_rate_1_s: float
     info: dict = field(default_factory=dict)
-
-    @property
-    def peak_q_kPa(self) -> float:
-        return float(self.curve.q_kPa.max())
-
-    @property
-    def peak_sigma1_kPa(self) -> float:
-        return float(self.curve.sigma1_kPa[self.curve.q_kPa.idxmax()])
-
-    @property
-    def sigma3_rms_error(self) -> float:
-        """rms of (measured sigma3 − target)/target over the loading [-]."""
-        return float(np.sqrt(np.mean(((self.curve.sigma3_kPa - self.sigma3_kPa) / self.sigma3_kPa) ** 2)))
-
-    @property
-    def E50_MPa(self) -> float:
-        c = self.curve
-        half = 0.5 * self.peak_q_kPa
-        k = int(np.argmax(c.q_kPa.values >= half))
-        e = float(np.interp(half, c.q_kPa.values[:k + 1], c.axial_strain.values[:k + 1])) if k > 0 \
-            else float(c.axial_strain.values[k])
-        return half / max(e, 1e-12) / 1e3
 
     def summary(self) -> dict:
         return {"sigma3_kPa": self.sigma3_kPa, "peak_q_kPa": self.peak_q_kPa,

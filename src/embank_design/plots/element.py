@@ -11,6 +11,28 @@ from matplotlib.figure import Figure
 from embank_design.plots import style
 
 
+def plot_mohr_coulomb(ax, peaks: pd.DataFrame, phi_deg: float, c_kPa: float,
+                      target: tuple[float, float] | None = None):
+    """The peaks' Mohr circles (peaks: sigma3_kPa, peak_sigma1_kPa) and the fitted envelope
+    tau = c + sigma·tan(phi); `target` (phi_deg, c_kPa) drawn dotted beside it."""
+    smax = 0.0
+    for k, row in enumerate(peaks.itertuples()):
+        centre, radius = 0.5 * (row.peak_sigma1_kPa + row.sigma3_kPa), 0.5 * (row.peak_sigma1_kPa - row.sigma3_kPa)
+        a = np.linspace(0, math.pi, 100)
+        ax.plot(centre + radius * np.cos(a), radius * np.sin(a), color=style.colour(k))
+        smax = max(smax, row.peak_sigma1_kPa)
+    s = np.linspace(0, smax, 10)
+    ax.plot(s, c_kPa + s * math.tan(math.radians(phi_deg)), color="k", ls="--",
+            label=f"φ = {phi_deg:.1f}°, c = {c_kPa:.1f} kPa")
+    if target is not None:
+        ax.plot(s, target[1] + s * math.tan(math.radians(target[0])), color=style.BAND_COLOUR, ls=":",
+                label=f"target φ = {target[0]:g}°, c = {target[1]:g} kPa")
+    ax.set(xlabel="σ [kPa]", ylabel="τ [kPa]", title="Mohr–Coulomb (peaks)", aspect="equal")
+    ax.set_ylim(0, 0.8 * smax)
+    ax.legend(fontsize="x-small" if target else "small", loc="upper left")
+    return ax
+
+
 def plot_element_tests(biaxial: pd.DataFrame, peaks: pd.DataFrame, phi_deg: float, c_kPa: float,
                        shear: pd.DataFrame, tension: pd.DataFrame, interface: dict | None = None,
                        residual_from_m: float | None = None) -> Figure:
@@ -27,19 +49,7 @@ def plot_element_tests(biaxial: pd.DataFrame, peaks: pd.DataFrame, phi_deg: floa
     axs[0].set_ylim(0, 1.4 * float(biaxial.q_kPa.max()))
     axs[0].legend(fontsize="x-small", loc="upper left")
     axs[1].set(xlabel="axial strain [%]", ylabel="vol. strain [%] (+ compr.)", title="Volume change")
-    ax = axs[2]
-    smax = 0.0
-    for k, row in enumerate(peaks.itertuples()):
-        centre, radius = 0.5 * (row.peak_sigma1_kPa + row.sigma3_kPa), 0.5 * (row.peak_sigma1_kPa - row.sigma3_kPa)
-        a = np.linspace(0, math.pi, 100)
-        ax.plot(centre + radius * np.cos(a), radius * np.sin(a), color=style.colour(k))
-        smax = max(smax, row.peak_sigma1_kPa)
-    s = np.linspace(0, smax, 10)
-    ax.plot(s, c_kPa + s * math.tan(math.radians(phi_deg)), color="k", ls="--",
-            label=f"φ = {phi_deg:.1f}°, c = {c_kPa:.1f} kPa")
-    ax.set(xlabel="σ [kPa]", ylabel="τ [kPa]", title="Mohr–Coulomb (peaks)", aspect="equal")
-    ax.set_ylim(0, 0.8 * smax)
-    ax.legend(fontsize="small", loc="upper left")
+    plot_mohr_coulomb(axs[2], peaks, phi_deg, c_kPa)
     for k, (sn, g) in enumerate(shear.groupby("sigma_n_target_kPa")):
         axs[3].plot(1000 * g.displacement_m, g.tau_kPa / g.sigma_n_kPa, color=style.colour(k), label=f"σn = {sn:g} kPa")
     axs[3].axhline(0.46 * 0.65, color=style.BAND_COLOUR, ls="--", label="target 0.46×0.65")

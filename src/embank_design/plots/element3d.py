@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
 from embank_design.plots import style
+from embank_design.plots.element import plot_mohr_coulomb
 
 
 def plot_triaxial3d(curves: pd.DataFrame, peaks: pd.DataFrame, phi_deg: float, c_kPa: float) -> Figure:
@@ -23,20 +21,5 @@ def plot_triaxial3d(curves: pd.DataFrame, peaks: pd.DataFrame, phi_deg: float, c
     axs[0].set_ylim(0, 1.4 * float(curves.q_kPa.max()))
     axs[0].legend(fontsize="x-small", loc="upper left")
     axs[1].set(xlabel="axial strain [%]", ylabel="vol. strain [%] (+ compr.)", title="Volume change")
-    ax = axs[2]
-    smax = 0.0
-    for k, row in enumerate(peaks.itertuples()):
-        centre = 0.5 * (row.peak_sigma1_kPa + row.sigma3_kPa)
-        radius = 0.5 * (row.peak_sigma1_kPa - row.sigma3_kPa)
-        a = np.linspace(0, math.pi, 100)
-        ax.plot(centre + radius * np.cos(a), radius * np.sin(a), color=style.colour(k))
-        smax = max(smax, row.peak_sigma1_kPa)
-    s = np.linspace(0, smax, 10)
-    ax.plot(s, c_kPa + s * math.tan(math.radians(phi_deg)), color="k", ls="--",
-            label=f"φ = {phi_deg:.1f}°, c = {c_kPa:.1f} kPa")
-    ax.plot(s, 10.0 + s * math.tan(math.radians(35.0)), color=style.BAND_COLOUR, ls=":",
-            label="target φ = 35°, c = 10 kPa")
-    ax.set(xlabel="σ [kPa]", ylabel="τ [kPa]", title="Mohr–Coulomb (peaks)", aspect="equal")
-    ax.set_ylim(0, 0.8 * smax)
-    ax.legend(fontsize="x-small", loc="upper left")
+    plot_mohr_coulomb(axs[2], peaks, phi_deg, c_kPa, target=(35.0, 10.0))
     return fig

@@ -46,15 +46,29 @@ class Material:
         check_range(f"{self.name}.gamma_t", self.gamma_t, 0.0, 1e9, "1/s")
         check_range(f"{self.name}.mu_r", self.mu_r, 0.0, 1.0)
 
+    def pair_values(self) -> dict[str, float]:
+        """This material's value of each pair-table field (MaterialTable combines two)."""
+        return {"kn": self.kn_N_m, "ks": self.ks_N_m, "mu": self.mu, "beta_n": self.beta_n,
+                "beta_t": self.beta_t, "gamma_n": self.gamma_n, "gamma_t": self.gamma_t,
+                "mu_r": self.mu_r}
+
 
 class MaterialTable:
-    """Materials by name with pair overrides; `arrays()` gives the kernels' pair tables."""
+    """Materials by name with pair overrides; `arrays()` gives the kernels' pair tables.
 
-    def __init__(self) -> None:
-        self.materials: list[Material] = []
+    Dimension-free (the 3D solver's table is one, dem3d/materials.py): `pair_type` is the
+    NamedTuple of pair tables, each material's `pair_values()` gives its value of every field;
+    the fields in `series` combine as springs in series, those in `smaller` take the smaller of
+    the two, the others the larger."""
+
+    def __init__(self, pair_type=Materials, series=("kn", "ks"), smaller=("mu", "mu_r")) -> None:
+        self.pair_type = pair_type
+        self.series = tuple(series)
+        self.smaller = tuple(smaller)
+        self.materials: list = []
         self.overrides: dict[tuple[int, int], dict[str, float]] = {}
 
-    def add(self, material: Material) -> int:
+    def add(self, material) -> int:
         for k, m in enumerate(self.materials):
             if m.name == material.name:
                 self.materials[k] = material
@@ -62,36 +76,42 @@ class MaterialTable:
         self.materials.append(material)
         return len(self.materials) - 1
 
-    def id(self, name: str) -> int:
+    def id(self, name: str | int) -> int:
+        if isinstance(name, (int, np.integer)):
+            if not 0 <= name < len(self.materials):
+                raise KeyError(f"material id {name} out of range 0..{len(self.materials) - 1}")
+            return int(name)
         for k, m in enumerate(self.materials):
             if m.name == name:
                 return k
         raise KeyError(f"unknown material {name!r}; known: {[m.name for m in self.materials]}")
 
     def set_pair(self, a: str | int, b: str | int, **values: float) -> None:
-        """Override pair values (kn, ks, mu, beta_n, beta_t, gamma_n, gamma_t) for a–b."""
-        ia = a if isinstance(a, int) else self.id(a)
-        ib = b if isinstance(b, int) else self.id(b)
-        bad = set(values) - set(Materials._fields)
+        """Override pair values (fields of `pair_type`) for the pair a–b."""
+        ia, ib = self.id(a), self.id(b)
+        fields = self.pair_type._fields
+        bad = set(values) - set(fields)
         if bad:
-            raise ValueError(f"unknown pair field(s) {sorted(bad)}; valid: {Materials._fields}")
+            raise ValueError(f"unknown pair field(s) {sorted(bad)}; valid: {fields}")
         for key in ((ia, ib), (ib, ia)):
             self.overrides.setdefault(key, {}).update(values)
 
-    def arrays(self) -> Materials:
+    def arrays(self):
         n = len(self.materials)
-        t = {f: np.zeros((n, n)) for f in Materials._fields}
+        fields = self.pair_type._fields
+        t = {f: np.zeros((n, n)) for f in fields}
         for a, ma in enumerate(self.materials):
+            va = ma.pair_values()
             for b, mb in enumerate(self.materials):
-                t["kn"][a, b] = ma.kn_N_m * mb.kn_N_m / (ma.kn_N_m + mb.kn_N_m)
-                t["ks"][a, b] = ma.ks_N_m * mb.ks_N_m / (ma.ks_N_m + mb.ks_N_m)
-                t["mu"][a, b] = min(ma.mu, mb.mu)
-                t["beta_n"][a, b] = max(ma.beta_n, mb.beta_n)
-                t["beta_t"][a, b] = max(ma.beta_t, mb.beta_t)
-                t["gamma_n"][a, b] = max(ma.gamma_n, mb.gamma_n)
-                t["gamma_t"][a, b] = max(ma.gamma_t, mb.gamma_t)
-                t["mu_r"][a, b] = min(ma.mu_r, mb.mu_r)
+                vb = mb.pair_values()
+                for f in fields:
+                    if f in self.series:
+                        t[f][a, b] = va[f] * vb[f] / (va[f] + vb[f])
+                    elif f in self.smaller:
+                        t[f][a, b] = min(va[f], vb[f])
+                    else:
+                        t[f][a, b] = max(va[f], vb[f])
         for (a, b), vals in self.overrides.items():
             for f, v in vals.items():
                 t[f][a, b] = v
-        return Materials(**t)
+        return self.pair_type(**t)

@@ -3,16 +3,16 @@
 As in 2D (dem/materials.py): the pair stiffness is the two spheres' in series (PFC convention,
 k = k1·k2/(k1 + k2)), friction and rolling resistance the smaller of the two, damping the larger,
 adhesion the smaller; any pair can be overridden (the fill–geogrid interface friction
-0.46 × 0.65 of the seed; the benchmark's pair values, set directly as LAMMPS does).
+0.46 × 0.65 of the seed; the benchmark's pair values, set directly as LAMMPS does). The
+registry is the 2D solver's (dem.materials.MaterialTable), given the 3D tables.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from embank_design.config import check_range
+from embank_design.dem.materials import MaterialTable
 from embank_design.dem3d.state import Materials
 
 _SERIES = ("kn", "kt")
@@ -69,55 +69,6 @@ class Material:
                 "coh_gap": self.coh_gap_m}
 
 
-class MaterialTable:
-    """Materials by name with pair overrides; `arrays()` gives the kernels' pair tables."""
-
-    def __init__(self) -> None:
-        self.materials: list[Material] = []
-        self.overrides: dict[tuple[int, int], dict[str, float]] = {}
-
-    def add(self, material: Material) -> int:
-        for k, m in enumerate(self.materials):
-            if m.name == material.name:
-                self.materials[k] = material
-                return k
-        self.materials.append(material)
-        return len(self.materials) - 1
-
-    def id(self, name: str | int) -> int:
-        if isinstance(name, (int, np.integer)):
-            if not 0 <= name < len(self.materials):
-                raise KeyError(f"material id {name} out of range 0..{len(self.materials) - 1}")
-            return int(name)
-        for k, m in enumerate(self.materials):
-            if m.name == name:
-                return k
-        raise KeyError(f"unknown material {name!r}; known: {[m.name for m in self.materials]}")
-
-    def set_pair(self, a: str | int, b: str | int, **values: float) -> None:
-        """Override pair values (fields of state.Materials) for the pair a–b."""
-        ia, ib = self.id(a), self.id(b)
-        bad = set(values) - set(Materials._fields)
-        if bad:
-            raise ValueError(f"unknown pair field(s) {sorted(bad)}; valid: {Materials._fields}")
-        for key in ((ia, ib), (ib, ia)):
-            self.overrides.setdefault(key, {}).update(values)
-
-    def arrays(self) -> Materials:
-        n = len(self.materials)
-        t = {f: np.zeros((n, n)) for f in Materials._fields}
-        for a, ma in enumerate(self.materials):
-            va = ma.pair_values()
-            for b, mb in enumerate(self.materials):
-                vb = mb.pair_values()
-                for f in Materials._fields:
-                    if f in _SERIES:
-                        t[f][a, b] = va[f] * vb[f] / (va[f] + vb[f])
-                    elif f in _SMALLER:
-                        t[f][a, b] = min(va[f], vb[f])
-                    else:
-                        t[f][a, b] = max(va[f], vb[f])
-        for (a, b), vals in self.overrides.items():
-            for f, v in vals.items():
-                t[f][a, b] = v
-        return Materials(**t)
+def material_table() -> MaterialTable:
+    """The 2D solver's registry (dimension-free) with the 3D pair tables and their rules."""
+    return MaterialTable(Materials, series=_SERIES, smaller=_SMALLER)

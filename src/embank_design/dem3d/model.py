@@ -31,7 +31,7 @@ from embank_design.dem3d.kernels.rigid import body_contact_elastic_energy, body_
 from embank_design.dem3d.kernels.step import (MIDSTEP, N_PARAMS, P_ALPHA, P_DT, P_GX, P_GY,
                                               P_GZ, P_REACH, P_ROT, P_SKIN, finish_step, forces,
                                               run_chunk)
-from embank_design.dem3d.materials import Material, MaterialTable
+from embank_design.dem3d.materials import Material, material_table
 
 SOLVER_VERSION = "3d-0.1.0"
 ROT_MODES = {"project": st.ROTATE_PROJECT, "rescale": st.ROTATE_RESCALE}
@@ -82,7 +82,7 @@ class Model:
         check_range("k_slots", k_slots, 1, 4096)
         self.gravity = g
         self.rot_mode = rot_mode
-        self.materials = MaterialTable()
+        self.materials = material_table()
         self.s = st.empty_spheres()
         self.bodies = st.empty_bodies()
         self.walls = st.empty_walls()

@@ -188,14 +188,13 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
     """Add the sphere–sphere contact forces and torques of every listed pair (law above),
     rolling resistance where mu_r > 0 and re-forming adhesion where coh_f > 0; the dashpots
     are the pair constants nb.cn, nb.ct (pair_constants)."""
-    x, y, z, r, m, inv_m, mat = s.x, s.y, s.z, s.r, s.m, s.inv_m, s.mat
+    x, y, z, r, m, mat = s.x, s.y, s.z, s.r, s.m, s.mat
     vx, vy, vz, wx, wy, wz = s.vx, s.vy, s.vz, s.wx, s.wy, s.wz
     fx_, fy_, fz_, tx_, ty_, tz_ = s.fx, s.fy, s.fz, s.tx, s.ty, s.tz
     pj_, start, hsx, hsy, hsz = nb.pj, nb.start, nb.sx, nb.sy, nb.sz
     ncn, nct = nb.cn, nb.ct
     hmx, hmy, hmz = nb.mx, nb.my, nb.mz
-    t_kn, t_kt, t_mu, t_bn, t_bt = mats.kn, mats.kt, mats.mu, mats.beta_n, mats.beta_t
-    t_gn, t_gt, t_mur, t_br = mats.gamma_n, mats.gamma_t, mats.mu_r, mats.beta_r
+    t_kn, t_kt, t_mu, t_mur, t_br = mats.kn, mats.kt, mats.mu, mats.mu_r, mats.beta_r
     t_cf, t_cg = mats.coh_f, mats.coh_gap
     e_fric = ledger[E_FRICTION]
     e_visc = ledger[E_VISCOUS]
@@ -210,7 +209,7 @@ def sphere_contacts(s, nb, mats, dt, rot_mode, upd, ledger):
         p1 = start[i + 1]
         if p0 == p1:
             continue
-        xi, yi, zi, ri, mi, inv_mi = x[i], y[i], z[i], r[i], m[i], inv_m[i]
+        xi, yi, zi, ri, mi = x[i], y[i], z[i], r[i], m[i]
         vxi, vyi, vzi = vx[i], vy[i], vz[i]
         wxi, wyi, wzi = wx[i], wy[i], wz[i]
         ai = numba.uint32(mat[i])

@@ -11,8 +11,6 @@ Local damping (Cundall 1987, PFC): each force and torque component is reduced by
 alpha·|F|·sign(v), for quasi-static phases; its work is booked under E_LOCAL.
 """
 
-import math
-
 import numba
 
 from embank_design.dem3d.state import E_EXTERNAL, E_LOCAL
@@ -108,6 +106,14 @@ def final_integrate(s, dt):
 
 
 @numba.njit(cache=True)
+def zero_wall_forces(walls):
+    for w in range(walls.px.shape[0]):
+        walls.fx[w] = 0.0
+        walls.fy[w] = 0.0
+        walls.fz[w] = 0.0
+
+
+@numba.njit(cache=True)
 def zero_forces(s, walls):
     for i in range(s.x.shape[0]):
         s.fx[i] = 0.0
@@ -116,10 +122,7 @@ def zero_forces(s, walls):
         s.tx[i] = 0.0
         s.ty[i] = 0.0
         s.tz[i] = 0.0
-    for w in range(walls.px.shape[0]):
-        walls.fx[w] = 0.0
-        walls.fy[w] = 0.0
-        walls.fz[w] = 0.0
+    zero_wall_forces(walls)
 
 
 @numba.njit(cache=True)
@@ -164,15 +167,3 @@ def _damp(f, v, i, alpha, dt):
     d = alpha * abs(fi)
     f[i] = fi - d if vi > 0.0 else fi + d
     return d * abs(vi) * dt
-
-
-@numba.njit(cache=True)
-def max_travel(s):
-    """Largest distance a sphere has moved since the last rebuild [m] (diagnostics)."""
-    best = 0.0
-    for i in range(s.x.shape[0]):
-        dx = s.x[i] - s.x_ref[i]
-        dy = s.y[i] - s.y_ref[i]
-        dz = s.z[i] - s.z_ref[i]
-        best = max(best, dx * dx + dy * dy + dz * dz)
-    return math.sqrt(best)

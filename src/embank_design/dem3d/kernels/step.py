@@ -16,7 +16,7 @@ from embank_design.dem3d.kernels.bonds import bond_forces
 from embank_design.dem3d.kernels.contacts import pair_constants, sphere_contacts, wall_contacts
 from embank_design.dem3d.kernels.integrate import (final_integrate, gravity_loads_damping,
                                                    initial_integrate, kick_kick_drift_zero,
-                                                   zero_forces)
+                                                   zero_forces, zero_wall_forces)
 from embank_design.dem3d.kernels.neighbours import OK, REBUILD_SPHERES, rebuild, rebuild_flags
 from embank_design.dem3d.kernels.rigid import (body_contacts, body_drift, body_kick,
                                                body_zero_forces)
@@ -35,10 +35,7 @@ def forces(s, bd, walls, mats, bonds, nb, params, upd, ledger, zeroed=False):
     dt = params[P_DT]
     rot = int(params[P_ROT])
     if zeroed:
-        for w in range(walls.px.shape[0]):
-            walls.fx[w] = 0.0
-            walls.fy[w] = 0.0
-            walls.fz[w] = 0.0
+        zero_wall_forces(walls)
     else:
         zero_forces(s, walls)
     body_zero_forces(bd, params[P_GX], params[P_GY], params[P_GZ])

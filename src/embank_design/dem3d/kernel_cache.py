@@ -27,6 +27,25 @@ def current_kernel_hash() -> str:
     return kernel_source_hash(KERNELS_DIR)
 
 
+# Kernel sources checked to give bitwise the same trajectories as an earlier source (as
+# dem/kernel_cache.SAME_NUMBERS_AS): a built segment cached under the earlier one is still
+# the same state. Checked on the tiny reinforced segment (tests/physics3d/test_segment3d.py's
+# section, seed 0): every free sphere's position, velocity, spin, force and torque equal.
+SAME_NUMBERS_AS = {
+    # session 10: fixed–fixed pairs and fixed spheres' wall contacts no longer listed (the
+    # foundation's forces and the ledger's NaN from its spheres centred on the symmetry plane
+    # change; the free spheres' do not)
+    "817be4276552df0b": "43a2bfc82fad2f13",
+}
+
+
+def numbers_hash(source_hash: str | None = None) -> str:
+    """The 3D kernel source whose trajectories the installed kernels (or `source_hash`)
+    reproduce: the one SAME_NUMBERS_AS names, else itself."""
+    h = source_hash or current_kernel_hash()
+    return SAME_NUMBERS_AS.get(h, h)
+
+
 @functools.lru_cache(maxsize=1)
 def configure() -> Path:
     """Import the 3D kernel modules with numba's cache at `cache_dir("3d-<hash>")`."""

@@ -2,7 +2,8 @@
 
 The 2D scheme (embankment/cache.py): the key hashes the spec, the seed, the fill's parameters,
 the sphere sizes, the half length, the reinforcement, the builder and solver versions and the
-3D kernel sources (dem3d.kernel_cache.current_kernel_hash); a rebuild with the same key is a
+3D kernel sources (dem3d.kernel_cache.numbers_hash: an edit checked to give the same
+trajectories keeps the key); a rebuild with the same key is a
 load. Files (npz: the state's arrays, the materials and the tags) are written to a temporary
 file and renamed, so a killed process leaves the old file or none. Location:
 $EMBANK_CACHE_DIR, else ~/.cache/embank-design/embankments, beside the 2D builds.
@@ -24,7 +25,7 @@ import numpy as np
 
 from embank_design.config import EmbankmentSpec, spec_hash, to_dict
 from embank_design.dem3d import state as st
-from embank_design.dem3d.kernel_cache import current_kernel_hash
+from embank_design.dem3d.kernel_cache import numbers_hash
 from embank_design.dem3d.materials import Material
 from embank_design.dem3d.model import SOLVER_VERSION, Model
 from embank_design.embankment.materials3d import Fill3D, Resolution3D
@@ -45,7 +46,7 @@ def segment_key(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution3D
     return spec_hash({"spec": to_dict(spec), "seed": int(seed), "fill": asdict(fill),
                       "resolution": asdict(res), "half_length_m": float(half_length_m),
                       "reinforced": bool(reinforced), "segment": SEGMENT_VERSION,
-                      "solver": SOLVER_VERSION, "kernels": current_kernel_hash()})
+                      "solver": SOLVER_VERSION, "kernels": numbers_hash()})
 
 
 def save_segment(path: Path, seg: Segment) -> None:

@@ -66,3 +66,25 @@ def _materials(name: str | None) -> MaterialSet:
 def case_model_hash(case: config.CaseSpec) -> str:
     """`model_hash` of a case with the material set it names (as `impact.runner` loads it)."""
     return model_hash(case, _materials(case.embankment.materials))
+
+
+def model_payload_3d(case: config.CaseSpec, fill, res, half_length_m: float, full: bool) -> dict:
+    """What `model_hash_3d` hashes: the 3D fill's micro-parameters, the sphere sizes, the
+    segment's half length and half/full form, the segment builder and 3D solver versions and
+    the 3D kernel sources (dem3d.kernel_cache)."""
+    from embank_design.dem3d.kernel_cache import numbers_hash as numbers_hash_3d  # noqa: PLC0415
+    from embank_design.dem3d.model import SOLVER_VERSION as SOLVER3D  # noqa: PLC0415
+    from embank_design.embankment.segment3d import SEGMENT_VERSION  # noqa: PLC0415
+
+    return {"model": "3d", "fill": asdict(fill), "resolution": asdict(res),
+            "half_length_m": float(half_length_m), "full": bool(full),
+            "segment_version": SEGMENT_VERSION, "solver_version": SOLVER3D,
+            "kernels": numbers_hash_3d()}
+
+
+def model_hash_3d(case: config.CaseSpec, fill, res, half_length_m: float, full: bool = False,
+                  n: int = 12) -> str:
+    """Short stable hash of the 3D model a run of `case` uses (the 2D `model_hash`'s rule)."""
+    payload = json.dumps(model_payload_3d(case, fill, res, half_length_m, full), sort_keys=True,
+                         separators=(",", ":"))
+    return hashlib.sha256(payload.encode()).hexdigest()[:n]

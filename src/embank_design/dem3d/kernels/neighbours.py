@@ -4,10 +4,12 @@ spheres near each wall and each body; the contact history is carried through a r
 Notes
 -----
 A pair (i, j > i) is listed when |x_i − x_j| < r_i + r_j + reach, reach = skin + the largest
-adhesion gap; the list is rebuilt when any sphere has moved more than skin/2 since the last
+adhesion gap, unless both spheres are fixed (they feel nothing: the foundation's overlapping
+spheres would otherwise be computed every step, and their overlaps counted as stored energy); the list is rebuilt when any sphere has moved more than skin/2 since the last
 build (LAMMPS `neigh_modify check yes`), so no pair can come into range unlisted. The cells have
 edge 2·r_max + reach, so partners lie in the 27 cells around a sphere's own: O(N) per build.
-Walls list the spheres within r + skin of their plane; bodies the spheres within their bounding
+Walls list the free spheres within r + skin of their plane (a fixed sphere centred on a plane,
+as the foundation's on the symmetry plane, had an undefined normal: NaN in the ledger); bodies the spheres within their bounding
 radius + r + 2·skin (a body's list is rebuilt on its own when the body moves more than skin/2,
 which the impacting block does every few steps: 2·skin covers that travel plus the spheres'
 travel since the last full rebuild, each below skin/2 + skin/2).
@@ -189,6 +191,7 @@ def build_pairs(s, nb, reach):
     for i in range(n):
         start[i] = cnt
         xi, yi, zi, ri = x[i], y[i], z[i], r[i]
+        fixed_i = s.inv_m[i] == 0.0
         c = cell_of[i]
         cx = c % ncx
         cy = (c // ncx) % ncy
@@ -198,7 +201,7 @@ def build_pairs(s, nb, reach):
                 base = (gz * ncy + gy) * ncx
                 for p in range(cs[base + max(cx - 1, 0)], cs[base + min(cx + 2, ncx)]):
                     j = order[p]
-                    if j <= i:
+                    if j <= i or (fixed_i and s.inv_m[j] == 0.0):
                         continue
                     dx = x[j] - xi
                     dy = y[j] - yi
@@ -257,6 +260,8 @@ def build_walls(s, walls, nb, skin):
         px, py, pz = walls.px[w], walls.py[w], walls.pz[w]
         nx, ny, nz = walls.nx[w], walls.ny[w], walls.nz[w]
         for i in range(x.shape[0]):
+            if s.inv_m[i] == 0.0:
+                continue            # a fixed sphere feels nothing (and may sit on a plane)
             dist = (x[i] - px) * nx + (y[i] - py) * ny + (z[i] - pz) * nz
             if abs(dist) < r[i] + skin:
                 if m < cap:

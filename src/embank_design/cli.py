@@ -224,15 +224,26 @@ def simulate_command(
     slice_parameter: Annotated[Optional[float], typer.Option(
         help="kappa for B [2, 20], psi for C [0.3, 3], spreading angle alpha_deg for D [5, 60] (default: the calibrated value)")] = None,
     block_density: Annotated[float, typer.Option(help="Block density [kg/m³] (the seed's Meano block: 3120)")] = 2650.0,
+    model: Annotated[str, typer.Option(help="2d (the slice model, the default until the 3D segment is "
+                                            "validated) or 3d (the segment with the real block)")] = "2d",
+    half_length: Annotated[Optional[float], typer.Option(
+        help="3D: half length of the segment L_half [m] (default 3.0)")] = None,
     out: Annotated[Optional[str], typer.Option(help="Folder for pictures and the snapshot")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the outputs as one JSON object")] = False,
 ) -> None:
     """Simulate one block impact on an embankment and print the measured outputs.
 
     The first run compiles the solver (about a minute) and builds the embankment (1-2 minutes at
-    campaign resolution); both are cached, so later runs of the same section take seconds."""
+    campaign resolution in 2D, longer in 3D); both are cached, so later runs of the same section
+    skip the build."""
     import json
 
+    if model not in ("2d", "3d"):
+        fail(f"model={model!r} is not valid: choose 2d or 3d")
+    if model == "2d" and half_length is not None:
+        fail(f"half_length={half_length:g} m is a 3D option: give --model 3d")
+    if model == "3d" and (slice_model != "B" or slice_parameter is not None):
+        fail(f"slice_model={slice_model!r}, slice_parameter={slice_parameter!r}: the 3D model has no slice")
     case = build_case(mass, velocity, energy, shape, impact_height, height, base_width, face_angle,
                       unreinforced, resolution, effect, seed, max_time, slice_model=slice_model,
                       slice_parameter=slice_parameter, block_density=block_density)
@@ -243,6 +254,9 @@ def simulate_command(
             check_out_dir(out)
         except ValueError as exc:
             fail(str(exc))
+    if model == "3d":
+        simulate3d(case, half_length, out, as_json)
+        return
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -277,17 +291,76 @@ def simulate_command(
         for p in write_pictures(run, out):
             err.print(f"wrote {p}")
     err.print(penetration_note(run.outputs, run.history), markup=False)
-    if as_json:
-        typer.echo(json.dumps(run.outputs, default=float))
-    else:
-        from rich.table import Table
+    print_outputs({"model": "2d", **run.outputs}, as_json)
 
-        t = Table(title="Impact outputs (SI)")
-        t.add_column("output")
-        t.add_column("value", justify="right")
-        for k, v in run.outputs.items():
-            t.add_row(k, f"{v:.4g}" if isinstance(v, float) else str(v))
-        Console().print(t)
+
+def print_outputs(outputs: dict, as_json: bool) -> None:
+    """One JSON object on stdout, or a table of the outputs."""
+    import json
+
+    if as_json:
+        typer.echo(json.dumps(outputs, default=float))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title="Impact outputs (SI)")
+    t.add_column("output")
+    t.add_column("value", justify="right")
+    for k, v in outputs.items():
+        t.add_row(k, f"{v:.4g}" if isinstance(v, float) else str(v))
+    Console().print(t)
+
+
+def simulate3d(case, half_length: float | None, out: str | None, as_json: bool) -> None:
+    """`simulate --model 3d`: the impact on the 3D segment (impact/runner3d.py)."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from embank_design.config import SpecError
+    from embank_design.embankment.cache3d import cache_dir, segment_key
+    from embank_design.embankment.materials3d import Fill3D, preset3d
+    from embank_design.impact.runner3d import DEFAULT_HALF_LENGTH_M, run_impact3d
+
+    err = Console(stderr=True)
+    half = DEFAULT_HALF_LENGTH_M if half_length is None else half_length
+    if case.effects:
+        fail(f"effect={';'.join(f'{n}={v:g}' for n, v in case.effects)}: the effect library is not "
+             "built for the 3D model yet; valid: none with --model 3d")
+    try:
+        res = preset3d(case.embankment.resolution)
+    except (SpecError, ValueError, KeyError) as exc:
+        fail(f"resolution={case.embankment.resolution!r}: {exc}")
+    fill = Fill3D()
+    b = case.block
+    err.print(f"3D segment: block {b.mass_kg:.0f} kg {b.shape} ({b.size_m:.2f} m, {b.density_kg_m3:.0f} kg/m³) "
+              f"at {b.velocity_m_s:.2f} m/s = {b.energy_J / 1e3:.0f} kJ, impact at {case.impact_height_m:g} m, "
+              f"{'reinforced' if case.embankment.reinforced else 'unreinforced'}, resolution {res.name} "
+              f"(spheres {res.r_min_m:g}-{res.r_max_m:g} m), half segment L_half = {half:g} m with a symmetry "
+              f"plane through the block; fill {'calibrated' if fill.calibrated else 'from the 3D element fit (not yet validated)'}",
+              markup=False)
+    key = segment_key(case.embankment, case.seed, fill, res, half, case.embankment.reinforced)
+    if not (cache_dir() / f"seg3d-{key}.npz").is_file():
+        err.print(f"building this segment layer by layer (minutes to tens of minutes at '{res.name}'; once, "
+                  f"cached in {cache_dir()})", markup=False)
+    with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=err,
+                  transient=True) as bar:
+        task = bar.add_task("loading the 3D solver kernels (compiling them on a first run)", total=1.0)
+        try:
+            run = run_impact3d(case, half_length_m=half, fill=fill, pictures=bool(out),
+                               progress=lambda f, text: bar.update(task, completed=f, description=text))
+        except (SpecError, ValueError) as exc:
+            fail(str(exc))
+    o = run.outputs
+    err.print(f"{o['n_particles']} particles, dt {o['dt_s']:.3g} s, {o['n_steps']} impact steps, impact "
+              f"{o['impact_wall_time_s']:.1f} s wall (build {o['build_wall_time_s'] or 0:.0f} s, "
+              f"{'cached' if o['build_cached'] else 'built now'})", markup=False)
+    if out:
+        from embank_design.impact.pictures3d import write_pictures3d
+
+        for p in write_pictures3d(run, out):
+            err.print(f"wrote {p}", markup=False)
+    print_outputs(o, as_json)
 
 
 # --- calibration: calibrate, validate -----------------------------------------------------------
@@ -779,32 +852,51 @@ _GAP_SURROGATE = Annotated[Optional[str], typer.Option(
 def gap_diagnose_command(
     observed: Annotated[str, typer.Option(help="Observation CSV (schema of shared/data/README.md)")],
     kind: Annotated[str, typer.Option(help="Rows used: all, measured or simulated_peer")] = "all",
+    fast: Annotated[bool, typer.Option("--fast", help="Surrogate screen instead of the paired DEM design (seconds; its noise, the surrogate's cross-validated error, is about twice the DEM's seed scatter)")] = False,
+    model: Annotated[str, typer.Option(help="Simulator of the paired design: 2d or 3d")] = "2d",
+    resolution: Annotated[str, typer.Option(help="Disk-size preset of the paired design: tiny, campaign, paper")] = "campaign",
+    seeds: Annotated[str, typer.Option(help="Packing seeds of the paired design, comma-separated (at least 3)")] = "0,1,2",
+    scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address for the paired design's runs (default: local pool)")] = None,
     surrogate: _GAP_SURROGATE = None,
-    resim: Annotated[int, typer.Option(help="Held-out cases re-simulated with the DEM before/after the best effect (0 = surrogate only)")] = 0,
-    workers: Annotated[int, typer.Option(help="Local worker processes for the DEM re-simulations")] = 1,
+    resim: Annotated[int, typer.Option(help="--fast: held-out cases re-simulated with the DEM before/after the best effect (0 = surrogate only)")] = 0,
+    workers: Annotated[int, typer.Option(help="Local worker processes for the DEM runs")] = 1,
     name: Annotated[Optional[str], typer.Option(help="Result name: data/gap/NAME.json (default: file stem and kind)")] = None,
     out: Annotated[Optional[str], typer.Option(help="Folder for the JSON and the charts")] = None,
     data_dir: Annotated[Optional[str], typer.Option(help="Data directory (campaigns/, gap/)")] = None,
     save: Annotated[bool, typer.Option(help="Also write data/gap/NAME.json (read by the report)")] = True,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object")] = False,
 ) -> None:
-    """Diagnose the gap between the simulator and observed impacts."""
+    """Diagnose the gap between the simulator and observed impacts (paired DEM design by default)."""
     import json
 
-    from embank_design.config import SpecError
+    from embank_design.config import RESOLUTIONS, SpecError
     from embank_design.gap.api import KINDS, print_diagnosis, run_diagnose
 
     if kind not in KINDS:
         fail(f"kind={kind!r} is not one of {', '.join(KINDS)}")
+    if model not in ("2d", "3d"):
+        fail(f"model={model!r} is not one of 2d, 3d")
+    if resolution not in RESOLUTIONS:
+        fail(f"resolution={resolution!r} is not one of {', '.join(RESOLUTIONS)}")
+    try:
+        seed_list = tuple(int(v) for v in seeds.split(","))
+    except ValueError:
+        fail(f"seeds={seeds!r} is not a comma-separated list of integers (at least 3, e.g. 0,1,2)")
+    if len(set(seed_list)) < 3 or min(seed_list) < 0:
+        fail(f"seeds={seeds!r}: the paired design needs at least 3 distinct packing seeds >= 0")
     if not 0 <= resim <= 50:
         fail(f"resim={resim} is outside the valid range [0, 50]")
     if workers < 1:
         fail(f"workers={workers} is outside the valid range [1, inf)")
-    typer.echo(f"gap diagnose: {observed} ({kind} rows), surrogate {surrogate or 'default'}, "
-               f"{resim} DEM re-simulations", err=True)
+    how = (f"surrogate {surrogate or 'default'} (--fast), {resim} DEM re-simulations" if fast else
+           f"paired DEM design ({model}, resolution {resolution}, seeds {seeds}, "
+           f"{'scheduler ' + scheduler if scheduler else f'{workers} local worker(s)'})")
+    typer.echo(f"gap diagnose: {observed} ({kind} rows), {how}", err=True)
     try:
         result, written = run_diagnose(observed, kind, surrogate, data_dir, resim, workers, out, name,
-                                       write_data=save)
+                                       write_data=save, fast=fast, model=model, resolution=resolution,
+                                       seeds=seed_list, scheduler=scheduler,
+                                       announce=lambda line: typer.echo(line, err=True))
     except (FileNotFoundError, SpecError, ValueError) as exc:
         fail(str(exc))
     for p in written:
@@ -819,40 +911,55 @@ def gap_diagnose_command(
 def gap_check_command(
     trials: Annotated[int, typer.Option(help="Blind trials")] = 12,
     seed: Annotated[int, typer.Option(help="Seed of the hidden truths")] = 0,
-    simulator: Annotated[str, typer.Option(help="Pseudo-observations from: surrogate (short form) or dem (fresh DEM runs)")] = "surrogate",
+    simulator: Annotated[str, typer.Option(help="Pseudo-observations from: surrogate (short form) or dem (fresh DEM runs, diagnosed on the paired design)")] = "surrogate",
     surrogate: _GAP_SURROGATE = None,
+    model: Annotated[str, typer.Option(help="dem: simulator of the paired design and the trials, 2d or 3d")] = "2d",
+    resolution: Annotated[str, typer.Option(help="dem: disk-size preset of the paired design and the trials")] = "campaign",
+    rows: Annotated[int, typer.Option(help="dem: observations a trial draws from the fixed pool of 6 conditions")] = 5,
+    scheduler: Annotated[Optional[str], typer.Option(help="dem: Dask scheduler address (default: local pool)")] = None,
     workers: Annotated[int, typer.Option(help="Local worker processes for the DEM runs")] = 1,
-    impacts: Annotated[str, typer.Option(help="Impacts per trial, LO-HI (inclusive)")] = "10-30",
-    out: Annotated[Optional[str], typer.Option(help="Result JSON (default data/gap/check/check_SIMULATOR_CAMPAIGN.json)")] = None,
+    impacts: Annotated[str, typer.Option(help="surrogate: impacts per trial, LO-HI (inclusive)")] = "10-30",
+    out: Annotated[Optional[str], typer.Option(help="Result JSON (default data/gap/check/check_SIMULATOR_....json)")] = None,
     data_dir: Annotated[Optional[str], typer.Option(help="Data directory (campaigns/, gap/)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object")] = False,
 ) -> None:
     """Blind check: hidden effects, pseudo-observations, diagnosis without the label."""
     import json
 
+    from embank_design.config import RESOLUTIONS, SpecError
     from embank_design.gap.api import check_lines, run_blind_check
 
     if not 1 <= trials <= 1000:
         fail(f"trials={trials} is outside the valid range [1, 1000]")
     if simulator not in ("surrogate", "dem"):
         fail(f"simulator={simulator!r} is not one of surrogate, dem")
+    if model not in ("2d", "3d"):
+        fail(f"model={model!r} is not one of 2d, 3d")
+    if resolution not in RESOLUTIONS:
+        fail(f"resolution={resolution!r} is not one of {', '.join(RESOLUTIONS)}")
+    if not 3 <= rows <= 6:
+        fail(f"rows={rows} is outside the valid range [3, 6]")
     if workers < 1:
         fail(f"workers={workers} is outside the valid range [1, inf)")
     try:
         lo, hi = (int(v) for v in impacts.split("-"))
     except ValueError:
         fail(f"impacts={impacts!r} is not LO-HI (two integers, e.g. 6-8)")
-    typer.echo(f"gap check: {trials} trials, seed {seed}, simulator {simulator}, {lo}-{hi} impacts a trial", err=True)
+    what = (f"{rows} of the pool's conditions a trial, paired design ({model}, resolution {resolution})"
+            if simulator == "dem" else f"{lo}-{hi} impacts a trial")
+    typer.echo(f"gap check: {trials} trials, seed {seed}, simulator {simulator}, {what}", err=True)
     try:
-        summary, path = run_blind_check(trials, seed, surrogate, simulator, workers, data_dir, out, impacts=(lo, hi))
-    except (FileNotFoundError, ValueError) as exc:
+        summary, path = run_blind_check(trials, seed, surrogate, simulator, workers, data_dir, out,
+                                        impacts=(rows, rows) if simulator == "dem" else (lo, hi),
+                                        resolution=resolution, model=model, scheduler=scheduler,
+                                        announce=lambda line: typer.echo(line, err=True))
+    except (FileNotFoundError, SpecError, ValueError) as exc:
         fail(str(exc))
     typer.echo(f"wrote {path}", err=True)
     if as_json:
         typer.echo(json.dumps({k: v for k, v in summary.items() if k != "trials_detail"}))
     else:
         typer.echo("\n".join(check_lines(summary)))
-
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -5,6 +5,7 @@ the fill kept on its side of every geogrid, the symmetry plane, the packing's nu
 at-rest test as measured. The fill (materials3d.Fill3D) is provisional, not calibrated."""
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -21,8 +22,19 @@ HALF_LENGTH_M = 0.6
 
 
 @pytest.fixture(scope="module")
-def seg():
-    return build_segment(SPEC, 0, Fill3D(), RES, HALF_LENGTH_M)
+def seg(tiny_cache):
+    # the session's tiny segment (conftest.py): built once, shared with the impact's tests
+    from embank_design.embankment.cache3d import get_segment
+
+    old = os.environ.get("EMBANK_CACHE_DIR")
+    os.environ["EMBANK_CACHE_DIR"] = str(tiny_cache)
+    try:
+        return get_segment(SPEC, 0, Fill3D(), RES, HALF_LENGTH_M)
+    finally:
+        if old is None:
+            os.environ.pop("EMBANK_CACHE_DIR", None)
+        else:
+            os.environ["EMBANK_CACHE_DIR"] = old
 
 
 @pytest.fixture(scope="module")

@@ -97,14 +97,16 @@ def crater_map(case: CaseSpec, before: dict, after: dict, z_c: float, half_lengt
             "depth_m": out}
 
 
-def downhill_map(case: CaseSpec, xyz0: np.ndarray, xyz1: np.ndarray) -> dict:
+def downhill_map(case: CaseSpec, xyz0: np.ndarray, xyz1: np.ndarray, z_range: tuple) -> dict:
     """Outward displacement of the downhill facing nodes (rows of xyz0 → xyz1), orthogonal to
-    the original face, averaged per bin of MAP_BIN_M over (height, z): height and z bin
-    centres and the map [m] (NaN where a bin holds no node)."""
+    the original face, averaged per bin of about MAP_BIN_M over (height, z); the z bins divide
+    z_range (the segment's length: the nets' end rows just outside it fall in the end bins).
+    Returns the height and z bin centres and the map [m] (NaN where a bin holds no node)."""
     _, _, n_out = face_frames(case)
     u = (xyz1[:, :2] - xyz0[:, :2]) @ n_out
     y_bins = np.arange(0.0, xyz0[:, 1].max() + MAP_BIN_M, MAP_BIN_M)
-    z_bins = np.arange(xyz0[:, 2].min(), xyz0[:, 2].max() + MAP_BIN_M, MAP_BIN_M)
+    z_lo, z_hi = z_range
+    z_bins = np.linspace(z_lo, z_hi, max(int(math.ceil((z_hi - z_lo) / MAP_BIN_M - 1e-9)), 1) + 1)
     ky = np.clip(np.digitize(xyz0[:, 1], y_bins) - 1, 0, len(y_bins) - 2)
     kz = np.clip(np.digitize(xyz0[:, 2], z_bins) - 1, 0, len(z_bins) - 2)
     total = np.zeros((len(y_bins) - 1, len(z_bins) - 1))

@@ -235,6 +235,7 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
             progress(0.3, f"earlier impact {n + 1}/{case.impact_number - 1}")
         earlier = _earlier_impact(model, case, sec, z_c, full)
     bonds_before = model.bonds.broken.copy()
+    t_impact = time.perf_counter()
     b = _place_block(model, case, sec, z_c, full)
     model.set_phase(local_damping=0.0, dt_safety=IMPACT_DT_SAFETY)
     model.ledger[:] = 0.0        # the impact's own dissipation (the build's is in seg.info)
@@ -331,7 +332,8 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
     pen = m3.SectionFootprint(case, before, z_c, res.r_max_m)(after["x"], after["y"], after["z"],
                                                               after["r"])
     face1 = np.c_[s.x[face_dn], s.y[face_dn], s.z[face_dn]]
-    dmap = m3.downhill_map(case, face0, face1) if len(face_dn) else None
+    z_range = (z_c - half_length_m, z_c + half_length_m) if full else (0.0, half_length_m)
+    dmap = m3.downhill_map(case, face0, face1, z_range) if len(face_dn) else None
     down = m3.downhill_displacement(dmap, full) if dmap is not None else \
         m3.downhill_displacement({"displacement_m": np.full((1, 1), np.nan)}, full)
     cmap = m3.crater_map(case, before, after, z_c, half_length_m, full)
@@ -393,6 +395,7 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
         "n_steps": int(model.n_steps - steps0),
         "dt_s": float(model.dt),
         "wall_time_s": time.perf_counter() - t_wall,
+        "impact_wall_time_s": time.perf_counter() - t_impact,
         "build_wall_time_s": build_info.get("build_wall_time_s"),
         "build_cached": bool(build_info.get("cached", False)),
         "solver_version": SOLVER_VERSION,

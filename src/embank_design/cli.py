@@ -496,13 +496,26 @@ def validate_command(
     seed: Annotated[int, typer.Option(help="Packing seed")] = 0,
     workers: Annotated[int, typer.Option(min=1, max=64, help="Parallel processes")] = 2,
     data_dir: Annotated[Optional[str], typer.Option(help="Data folder (default: the repository's data/)")] = None,
+    model: Annotated[str, typer.Option(help="2d (the slice models) or 3d (the segment, nothing fitted)")] = "2d",
+    seeds: Annotated[str, typer.Option(help="3D: packing seeds of MEANO-1, comma-separated")] = "0,1,2",
+    half_length: Annotated[Optional[float], typer.Option(help="3D: segment half length L_half [m] (default 3.0)")] = None,
+    only: Annotated[Optional[str], typer.Option(
+        help="3D: run only the cases whose key starts with one of these (comma-separated, e.g. MEANO-1); "
+             "the report is written once every case has run")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON")] = False,
 ) -> None:
     """Validate the calibrated model (nothing fitted): MEANO-2, MEANO-U1, the seed's Table 2 and
-    findings, plausibility; both slice models side by side, the better one is the default."""
+    findings, plausibility; both slice models side by side, the better one is the default. With
+    --model 3d: the 3D segment, MEANO-1 on several seeds first, 2D beside it."""
     import json
 
     from embank_design.config import RESOLUTIONS, SLICE_MODELS
+
+    if model not in ("2d", "3d"):
+        fail(f"model={model!r} is not valid: choose 2d or 3d")
+    if model == "3d":
+        validate3d_command(resolution, seeds, half_length, only, data_dir, as_json)
+        return
 
     for name, val in (("resolution", resolution), ("coarse", coarse)):
         if val not in RESOLUTIONS:
@@ -528,6 +541,48 @@ def validate_command(
         print_validation(rep, Console())
         for p in paths:
             err.print(f"wrote {p}")
+
+
+def validate3d_command(resolution: str, seeds: str, half_length: float | None, only: str | None,
+                       data_dir: str | None, as_json: bool) -> None:
+    """`validate --model 3d` (calibration/validate3d.py)."""
+    import json
+
+    from rich.console import Console
+
+    from embank_design.calibration.validate3d import validate3d, write_report
+    from embank_design.campaign.paths import data_dir as resolve_data
+    from embank_design.embankment.materials3d import PRESETS_3D
+
+    if resolution not in PRESETS_3D:
+        fail(f"resolution={resolution!r} is not one of {', '.join(PRESETS_3D)} (3D presets)")
+    try:
+        seed_list = tuple(int(x) for x in seeds.split(",") if x.strip())
+    except ValueError:
+        fail(f"seeds={seeds!r}: give packing seeds as integers, comma-separated")
+    if not seed_list or min(seed_list) < 0:
+        fail(f"seeds={seeds!r}: give at least one seed >= 0")
+    if half_length is not None and not 0.5 <= half_length <= 20.0:
+        fail(f"half_length={half_length:g} m is outside the valid range [0.5, 20] m")
+    err = Console(stderr=True)
+    out = validate3d(resolve_data(data_dir), resolution, seed_list, half_length,
+                     tuple(o.strip() for o in (only or "").split(",") if o.strip()),
+                     progress=lambda n, k, key: err.print(f"[{n + 1}/{k}] {key}", markup=False))
+    rep = out["report"]
+    if rep is not None:
+        path = write_report(rep, resolve_data(data_dir))
+        err.print(f"wrote {path}", markup=False)
+    else:
+        err.print(f"not every case has run: missing {', '.join(out['missing'])}; the report is written once "
+                  "they have (rerun without --only)", markup=False)
+    doc = rep if rep is not None else {"missing": out["missing"], "results": out["results"], "model": "3d"}
+    if as_json:
+        typer.echo(json.dumps(doc, default=float))
+    else:
+        for key, o in out["results"].items():
+            err.print(f"{key}: footprint {o['uphill_penetration_m']:.3f} m, bulging {o['downhill_displacement_m']:.3f} m, "
+                      f"stopped {o['block_stopped']}, collapsed {o['collapsed']}, duration {o['impact_duration_s'] * 1e3:.0f} ms",
+                      markup=False)
 
 
 # --- campaign: campaign run/status, fit ----------------------------------------------------------

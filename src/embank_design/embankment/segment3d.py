@@ -48,7 +48,7 @@ from embank_design.dem3d.materials import Material
 from embank_design.dem3d.model import Model
 from embank_design.embankment.materials3d import Fill3D, Resolution3D
 
-SEGMENT_VERSION = "2"
+SEGMENT_VERSION = "3"
 
 # nets: spacing and node radius in terms of the fill's smallest radius (retention, module Notes)
 NET_SPACING = 2.0            # a = 2·r_min [-]
@@ -64,6 +64,16 @@ FILL_GEOGRID_MU = 0.46 * 0.65    # seed §3.2: interface friction × reduction f
 NET_CONTACT_KN_N_M = 2.0e6
 
 CONTACT_DAMPING = 0.2        # viscous damping ratio of every contact and bond [-] (2D build)
+# Construction's cheaper setting (DESIGN §5: quasi-static, re-equilibrated before any bond is
+# made): the layers FROZEN_BELOW or more under the one being built are held fixed (compacted and
+# at rest already; fixed spheres are not integrated and fixed pairs are not listed, so a layer's
+# cost no longer grows with the section under it); all are free again before the release, where
+# the section re-settles. Softer contacts while building (CONSTRUCTION_STIFFNESS_SCALE < 1, for a
+# longer step) were tried and left off: 0.25 took a third of the tiny section's steps off, but
+# the unreinforced section, stiffened back inside its formwork, drifted p99 1.8 mm at rest
+# against 0.64 mm (DESIGN §5a: below 1 mm).
+CONSTRUCTION_STIFFNESS_SCALE = 1.0
+FROZEN_BELOW = 2
 CONSTRUCTION_NET_MASS_SCALE = 16.0   # net nodes' mass × this while the layers are built [-]
 LAYER_M = 0.6                # lift thickness the geometry must have (DESIGN §5a) [m]
 FOUNDATION_SPACING = 1.5     # foundation sphere spacing in radii [-]
@@ -201,13 +211,22 @@ def _settle(model: Model, max_time_s: float, v_rest_m_s: float, min_time_s: floa
     return model.unbalanced_force_ratio()
 
 
-def _materials(model: Model, fill: Fill3D) -> None:
+def _materials(model: Model, fill: Fill3D, stiffness_scale: float = 1.0) -> None:
+    """The segment's materials (fill, geogrid, facing, wall, in that order: their ids), the
+    fill's and the walls' contact stiffness × stiffness_scale; called again with a fresh table
+    to set the stiffness back (the ids are the same)."""
+    from embank_design.dem3d.materials import material_table  # noqa: PLC0415
+
+    model.materials = material_table()
+    model._mats = None
+    model._forces_valid = False
     b = CONTACT_DAMPING
-    model.add_material(Material("fill", fill.kn_N_m, fill.kt_N_m, fill.mu, b, b, mu_r=fill.mu_r))
+    kf, ktf = stiffness_scale * fill.kn_N_m, stiffness_scale * fill.kt_N_m
+    model.add_material(Material("fill", kf, ktf, fill.mu, b, b, mu_r=fill.mu_r))
     kn, kt = NET_CONTACT_KN_N_M, 0.5 * NET_CONTACT_KN_N_M
     model.add_material(Material("geogrid", kn, kt, FILL_GEOGRID_MU, b, b))
     model.add_material(Material("facing", kn, kt, fill.mu, b, b))
-    model.add_material(Material("wall", fill.kn_N_m, fill.kt_N_m, 0.0, b, b))
+    model.add_material(Material("wall", kf, ktf, 0.0, b, b))
     model.set_pair("fill", "geogrid", mu=FILL_GEOGRID_MU, mu_r=0.0)
 
 
@@ -417,7 +436,7 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
     sec = _Section(spec)
     rng = np.random.default_rng(seed)
     model = Model(gravity=(0.0, -9.81, 0.0), skin_m=0.2 * res.r_min_m)
-    _materials(model, fill)
+    _materials(model, fill, CONSTRUCTION_STIFFNESS_SCALE)
     tags = _Tags()
     a, rn = net_geometry(res)
     net_list: list[dict] = []
@@ -479,6 +498,15 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
     plate_stresses = []
     n_lost = 0
     for k in range(g.n_layers):
+        if k >= FROZEN_BELOW:       # hold the layers FROZEN_BELOW under this one (module notes)
+            s = model.s
+            lay = tags.flat()[0]
+            hold = np.flatnonzero((lay >= 0) & (lay <= k - FROZEN_BELOW) & (s.inv_m > 0))
+            s.inv_m[hold] = 0.0
+            s.inv_I[hold] = 0.0
+            for v in (s.vx, s.vy, s.vz, s.wx, s.wy, s.wz):
+                v[hold] = 0.0
+            model._invalidate()
         y0, y1 = k * LAYER_M, (k + 1) * LAYER_M
         for side in (UPHILL, DOWNHILL):
             facing_panel(k, side)
@@ -527,6 +555,15 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
                 tags.bonds(_tie(model, end, panels[(k, side)][:, -1], GEOGRID, a_z), ROLE_ANCHOR, k)
         if progress is not None:
             progress(k + 1, g.n_layers)
+    # the construction's settings undone (module notes): every layer free, the calibrated
+    # stiffness back, the section re-settled inside its formwork
+    s = model.s
+    _release(model, np.flatnonzero(np.isin(s.group, (st.GROUP_SOIL, st.GROUP_GEOGRID))
+                                   & (s.inv_m == 0)))
+    if CONSTRUCTION_STIFFNESS_SCALE != 1.0:
+        _materials(model, fill)
+        model.set_phase(local_damping=COMPACTION_DAMPING, dt_safety=0.25)
+        _settle(model, SETTLE_MAX_S, V_REST_M_S)
     n_bonds_pre = (_fill_bonds(model, fill, res, tags)
                    if bonds_before_release and fill.bond_kind == "cohesive" else 0)
     # release the formwork: the facing free, the face walls off, the section re-settles

@@ -22,7 +22,7 @@ def data_dir(tmp_path):
 
 def test_diagnose_json(data_dir):
     res = runner.invoke(app, ["gap", "diagnose", "--observed", str(data_dir / "obs.csv"), "--surrogate", "synthetic",
-                              "--data-dir", str(data_dir), "--json", "--out", str(data_dir / "out")])
+                              "--fast", "--data-dir", str(data_dir), "--json", "--out", str(data_dir / "out")])
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout.strip().splitlines()[-1])
     assert {"where", "effects", "best_effect", "ambiguous", "shrink"} <= set(out)
@@ -34,7 +34,7 @@ def test_diagnose_json(data_dir):
 
 def test_diagnose_table(data_dir):
     res = runner.invoke(app, ["gap", "diagnose", "--observed", str(data_dir / "obs.csv"), "--surrogate", "synthetic",
-                              "--data-dir", str(data_dir)])
+                              "--fast", "--data-dir", str(data_dir)])
     assert res.exit_code == 0, res.output
     assert "Which: effects ranked" in res.output and "How far" in res.output
 
@@ -101,3 +101,80 @@ def test_three_d_spreading_reduces_the_footprint_in_the_dem():
     a, b = run_case(base), run_case(spread)
     assert b["uphill_penetration_peak_m"] < a["uphill_penetration_peak_m"]
     assert b["downhill_displacement_m"] < a["downhill_displacement_m"]
+
+
+# ---- the paired design (issue 26): the synthetic simulator stands in for the DEM -------------------
+@pytest.fixture()
+def paired_dir(tmp_path, monkeypatch):
+    """A data dir with the synthetic surrogate campaign as 'effects' and the synthetic simulator
+    named for the paired design's runs (and the blind check's truths)."""
+    from embank_design.gap.paired import CASE_FUNCTION_ENV
+
+    monkeypatch.setenv(CASE_FUNCTION_ENV, "tests.unit.gap_synthetic:paired_case")
+    (tmp_path / "campaigns").mkdir()
+    syn.campaign_table(force=True).to_csv(tmp_path / "campaigns" / "effects.csv", index=False)
+    return tmp_path
+
+
+def test_diagnose_runs_the_paired_design_by_default(paired_dir):
+    from embank_design.gap.observations import normalise
+    from embank_design.gap.pool import pool_frame
+    from tests.unit.test_gap_paired import GEOMETRY, observations
+
+    observations(normalise(pool_frame(GEOMETRY)), {"strain_rate": 1.0}).iloc[:4].to_csv(paired_dir / "o.csv", index=False)
+    res = runner.invoke(app, ["gap", "diagnose", "--observed", str(paired_dir / "o.csv"), "--data-dir", str(paired_dir),
+                              "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    assert {"where", "effects", "best_effect", "ambiguous", "shrink"} <= set(out)       # DESIGN §12
+    assert out["noise_source"] == "paired seed scatter"
+    assert out["design"]["n_runs"] == out["design"]["n_runs_needed"] == 4 * 3 * 15
+    assert out["design"]["n_runs_run_now"] == 4 * 3 * 15
+    rows = {(e["test_id"], e["output"]) for e in out["noise_per_row"]}
+    assert len({t for t, _ in rows}) == 4 and all(e["total_sd"] > e["seed_sd"] > 0 for e in out["noise_per_row"])
+    assert "paired DEM design (2d, resolution campaign, seeds 0,1,2): 180 runs, 0 already in" in res.stderr
+    assert out["best_effect"] == "strain_rate"
+    # kept as rows: a second diagnosis runs nothing
+    res = runner.invoke(app, ["gap", "diagnose", "--observed", str(paired_dir / "o.csv"), "--data-dir", str(paired_dir),
+                              "--json"])
+    assert json.loads(res.stdout.strip().splitlines()[-1])["design"]["n_runs_run_now"] == 0
+    assert "180 already in gap_paired_campaign, 0 to run" in res.stderr
+
+
+def test_header_only_csv_and_3d_are_one_line_errors(paired_dir):
+    syn.observations({}).to_csv(paired_dir / "obs.csv", index=False)
+    head = paired_dir / "head.csv"
+    head.write_text((paired_dir / "obs.csv").read_text().splitlines()[0] + "\n")
+    res = runner.invoke(app, ["gap", "diagnose", "--observed", str(head), "--data-dir", str(paired_dir)])
+    assert res.exit_code == 2 and "no data rows" in res.stderr and len(res.stderr.strip().splitlines()) == 2
+    assert "Traceback" not in res.output
+    res = runner.invoke(app, ["gap", "diagnose", "--observed", str(paired_dir / "obs.csv"), "--model", "3d",
+                              "--data-dir", str(paired_dir)])
+    assert res.exit_code == 2 and "error: model=3d" in res.stderr
+    res = runner.invoke(app, ["gap", "diagnose", "--observed", str(paired_dir / "obs.csv"), "--seeds", "0,1"])
+    assert res.exit_code == 2 and "seeds='0,1'" in res.stderr
+    res = runner.invoke(app, ["gap", "check", "--simulator", "dem", "--rows", "9"])
+    assert res.exit_code == 2 and "rows=9 is outside the valid range [3, 6]" in res.stderr
+
+
+def test_check_dem_on_the_paired_design(paired_dir):
+    res = runner.invoke(app, ["gap", "check", "--simulator", "dem", "--trials", "4", "--data-dir", str(paired_dir)])
+    assert res.exit_code == 0, res.output
+    short = json.loads((paired_dir / "gap" / "blind_check.json").read_text())
+    from embank_design.gap.api import BLIND_CHECK_KEYS
+
+    assert set(BLIND_CHECK_KEYS) <= set(short) and short["noise_source"] == "paired seed scatter"
+    assert short["n_trials"] == short["n_dem_trials"] == 4
+    assert short["design_runs"] == 6 * 3 * 15 and short["observation_runs"] == 4 * 5
+    # the trials' observations are fresh runs on seeds the design does not use
+    import pandas as pd
+
+    obs_runs = pd.read_csv(paired_dir / "gap" / "runs" / "campaigns" / "gap_check_paired_campaign.csv")
+    assert set(obs_runs["seed"]) <= {3, 4}
+    design = pd.read_csv(paired_dir / "gap" / "runs" / "campaigns" / "gap_paired_campaign.csv")
+    assert set(design["seed"]) == {0, 1, 2} and len(design) == 270
+    # both noises side by side in the detectability table
+    row = short["detectability"]["strain_rate"]
+    cell = next(iter(next(iter(row.values())).values()))
+    assert cell["paired_noise_log"] > 0 and cell["surrogate_noise_log"] > 0
+    assert "paired seed scatter vs surrogate noise" in res.output and "DESIGN §10 scores" in res.output

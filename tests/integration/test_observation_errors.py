@@ -20,7 +20,7 @@ def data_dir(tmp_path):
 def _diagnose(data_dir, table: pd.DataFrame):
     path = data_dir / "obs.csv"
     table.to_csv(path, index=False)
-    return runner.invoke(app, ["gap", "diagnose", "--observed", str(path), "--surrogate", "synthetic",
+    return runner.invoke(app, ["gap", "diagnose", "--observed", str(path), "--surrogate", "synthetic", "--fast",
                                "--data-dir", str(data_dir), "--no-save"])
 
 

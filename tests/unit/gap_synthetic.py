@@ -140,3 +140,43 @@ def recount(summary: dict) -> dict:
 def nonzero(confusion: dict) -> dict:
     """A confusion matrix without its zero cells."""
     return {t: {p: n for p, n in row.items() if n} for t, row in confusion.items() if any(row.values())}
+
+
+# ---- a synthetic DEM for the paired design (issue 26): a case function for the campaign runner ----
+SEED_SD = 0.1            # seed scatter of log y of the synthetic model
+COLLAPSE_DAMAGE = 0.6    # prior damage above this collapses the synthetic section
+
+
+def paired_case(case) -> dict:
+    """The §6 outputs of `case` from the analytic signatures, with a seed scatter drawn from the
+    case's seed and conditions (so the same case gives the same numbers), and a collapse (with
+    metres of 'penetration' after it) when prior damage exceeds COLLAPSE_DAMAGE."""
+    from embank_design.impact.schema import OUTPUT_KEYS
+
+    blk = case.block
+    eff = dict(case.effects)
+    outside = eff.pop("foundation_compliance", 0.0)   # the blind check's out-of-library truth
+    e, m, v = blk.energy_J, blk.mass_kg, blk.velocity_m_s
+    up, dn = truth_log(np.array([e]), np.array([m]), np.array([blk.shape == "spherical"], float),
+                       np.array([case.sp_over_h]), np.array([v]), np.array([blk.size_m]), eff)
+    lf = truth_force_log(np.array([e]), np.array([m]), np.array([v]), np.array([blk.size_m]), eff)
+    # out of library: the downhill face moves more and the footprint less, the force unchanged (no
+    # library signature has that sign pattern at the force)
+    up, dn = up - 0.6 * outside, dn + 0.9 * outside
+    tag = sum(ord(ch) * (i + 1) for i, ch in enumerate(repr(sorted(case.effects)))) % 100003
+    rng = np.random.default_rng([case.seed, int(e) % 100003, int(m) % 1009, tag])
+    noise = rng.normal(0.0, SEED_SD, 4)
+    collapsed = eff.get("prior_damage", 0.0) > COLLAPSE_DAMAGE
+    out = {k: 0.0 for k in OUTPUT_KEYS}
+    out.update({"uphill_penetration_m": float(np.exp(up[0] + noise[0])) * (8.0 if collapsed else 1.0),
+                "uphill_penetration_peak_m": float(np.exp(up[0] + noise[0])) * 0.8,
+                "downhill_displacement_m": float(np.exp(dn[0] + noise[1])) * (8.0 if collapsed else 1.0),
+                "downhill_displacement_height_m": 1.5, "crest_settlement_m": 0.05 * (60.0 if collapsed else 1.0),
+                "broken_bonds_geogrid": 3, "broken_bonds_facing": 1, "ruptured_layers": 3 if collapsed else 0,
+                "block_stopped": not collapsed, "settled": True, "ended_by": "rupture" if collapsed else "rest",
+                "collapsed": collapsed, "impact_force_kN": float(np.exp(lf[0] + noise[2])),
+                "impact_duration_s": float(0.05 * np.exp(-0.5 * (lf[0] - np.log(m * v / 0.05 / 1e3)) + noise[3])),
+                "max_impact_force_N_per_m": 1e6, "model": "synthetic"})
+    for k in ("energy_friction", "energy_damping", "energy_bond_breakage", "energy_side_shear", "energy_elastic"):
+        out[k] = 0.25 * e
+    return out

@@ -69,20 +69,25 @@ def test_truth_draws_take_the_number_of_impacts_asked_for(table):
 
 
 def test_blind_check_file_keeps_the_other_simulators_scores(tmp_path):
-    """The surrogate trials' scores stay at the top of blind_check.json when the fresh-DEM trials
-    are written (under `dem`, with n_dem_trials), and the other way round."""
+    """The fresh-DEM trials on the paired design go to the top of blind_check.json (issue 26,
+    with `noise_source`, n_dem_trials their number), the surrogate short form's scores under
+    `surrogate`; a check of one simulator keeps the other's."""
     import json
 
     from embank_design.gap.api import write_blind_check
 
     detail = tmp_path / "check" / "x.json"
-    sur = {"simulator": "surrogate", "n_trials": 120, "n_dem_trials": 0, "top1_detectable": 0.8}
-    dem = {"simulator": "dem", "n_trials": 20, "n_dem_trials": 20, "top1_detectable": 0.5}
+    sur = {"simulator": "surrogate", "n_trials": 120, "n_dem_trials": 0, "top1_detectable": 0.8,
+           "noise_source": "surrogate cross-validated error"}
+    dem = {"simulator": "dem", "n_trials": 20, "n_dem_trials": 20, "top1_detectable": 0.5,
+           "noise_source": "paired seed scatter"}
     path = write_blind_check(sur, detail, tmp_path)
+    assert json.loads(path.read_text())["n_dem_trials"] == 0
     write_blind_check(dem, detail, tmp_path)
     out = json.loads(path.read_text())
-    assert out["n_trials"] == 120 and out["top1_detectable"] == 0.8
-    assert out["n_dem_trials"] == 20 and out["dem"]["top1_detectable"] == 0.5
+    assert out["n_trials"] == out["n_dem_trials"] == 20 and out["top1_detectable"] == 0.5
+    assert out["noise_source"] == "paired seed scatter"
+    assert out["surrogate"]["n_trials"] == 120 and out["surrogate"]["top1_detectable"] == 0.8
     write_blind_check(dict(sur, top1_detectable=0.9), detail, tmp_path)
     out = json.loads(path.read_text())
-    assert out["top1_detectable"] == 0.9 and out["n_dem_trials"] == 20 and out["dem"]["n_trials"] == 20
+    assert out["top1_detectable"] == 0.5 and out["n_dem_trials"] == 20 and out["surrogate"]["top1_detectable"] == 0.9

@@ -55,11 +55,13 @@ def test_outside_the_surrogate_range_is_not_scored(sur):
 
 def test_diagnose_does_not_import_truth():
     src = Path(__file__).parents[2] / "src" / "embank_design" / "gap"
-    for name in ("diagnose.py", "where.py", "surrogate.py", "observations.py", "effects.py", "resim.py"):
+    for name in ("diagnose.py", "where.py", "surrogate.py", "observations.py", "effects.py", "resim.py",
+                 "paired.py", "paired_diagnose.py", "where_paired.py"):
         tree = ast.parse((src / name).read_text())
         mods = [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
         mods += [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
         assert not any(m and "truth" in m for m in mods), name
-    code = "import sys, embank_design.gap.diagnose; print('embank_design.gap.truth' in sys.modules)"
+    code = ("import sys, embank_design.gap.diagnose, embank_design.gap.paired_diagnose; "
+            "print('embank_design.gap.truth' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -57,16 +57,19 @@ def test_stiffness_and_strength_effects():
     m0 = MaterialSet()
     _, m = fx.apply_to_case(case(("strain_rate", 1.0)), m0)
     assert m.soil_kn_N_m == pytest.approx(m0.soil_kn_N_m * (1 + math.log10(31.0)))
-    _, m = fx.apply_to_case(case(("soil_cohesion", 1.0)), m0)
-    assert m.bond_strength_scale == pytest.approx(2.0 * m0.bond_strength_scale)
+    # cohesion acts at impact (fill_at_impact, put on the prepared section by apply_to_model)
+    c, m = fx.apply_to_case(case(("soil_cohesion", 1.0)), m0)
+    assert m.bond_strength_scale == m0.bond_strength_scale
+    assert fx.fill_at_impact(c, m).bond_strength_scale == pytest.approx(2.0 * m0.bond_strength_scale)
+    assert fx.fill_at_impact(case(("strain_rate", 1.0)), m0) is None
     _, m = fx.apply_to_case(case(("particle_scale", 1.0)), m0)
     assert m.soil_kn_N_m == pytest.approx(m0.soil_kn_N_m * fx.mean_radius_m("tiny") / fx.R_REAL_FILL_M)
 
 
-# Effects on the fill's stiffness or bond strength change fields the construction reads (the
-# fill is built at its own stiffness, its cohesion bonds before the release): since impact.runner
-# builds with the effect's material set, they need their own construction.
-REBUILDS = {"strain_rate", "particle_scale", "soil_cohesion"}
+# Effects on the fill's stiffness change fields the construction reads (the fill is built at its
+# own stiffness): since impact.runner builds with the effect's material set, they need their own
+# construction. Cohesion does not (issue 26): its bond strength is set on the prepared section.
+REBUILDS = {"strain_rate", "particle_scale"}
 
 
 def test_no_other_effect_forces_a_new_construction():

@@ -34,29 +34,28 @@ def gap_dir(data_dir=None) -> Path:
 
 def run_diagnose(observed: str, kind: str = "all", surrogate: str | None = None, data_dir=None,
                  resim: int = 0, workers: int = 1, out_dir: str | None = None, name: str | None = None,
-                 seed: int = 0, write_data: bool = True) -> tuple[dict, list[Path]]:
+                 seed: int = 0, write_data: bool = True, fast: bool = False, model: str = "2d",
+                 resolution: str = "campaign", seeds: tuple = (0, 1, 2), scheduler: str | None = None,
+                 announce=None) -> tuple[dict, list[Path]]:
     """Diagnose the observations in `observed` (rows of `kind`); returns (result, written files).
 
-    Writes data/gap/<name>.json (name: the file stem, plus the kind) for the report, and under
-    `out_dir` the same JSON and the three charts.
-    """
-    from embank_design.gap.diagnose import diagnose
+    Default: the paired DEM design at the observed conditions (gap/paired.py; `announce(line)`
+    is told how many runs it needs and about how long before they start). `fast`: the surrogate
+    screen (gap/diagnose.py), whose noise (its cross-validated error) is larger.
 
+    Writes data/gap/<name>.json (name: the file stem, plus the kind) for the report, and under
+    `out_dir` the same JSON and the charts.
+    """
     if kind not in KINDS:
         raise ValueError(f"kind={kind!r} is not one of {', '.join(KINDS)}")
     obs = read_observations(observed)
     file_notes = list(obs.attrs.get("notes", []))
     if kind != "all":
         obs = obs[obs["kind"] == kind].reset_index(drop=True)
-    sur = load_surrogate(surrogate, data_dir)
-    resimulate = None
-    if resim > 0:
-        from embank_design.gap.resim import make_resimulator
-
-        from embank_design.gap.check import runs_dir
-
-        resimulate = make_resimulator(resim, sur.resolution, workers, runs_dir(data_dir), sur.ranges["max_time_s"])
-    result = diagnose(obs, sur, resimulate=resimulate, seed=seed)
+    if fast:
+        result = _diagnose_fast(obs, surrogate, data_dir, resim, workers, seed)
+    else:
+        result = _diagnose_paired(obs, data_dir, workers, seed, model, resolution, seeds, scheduler, announce)
     result["notes"] = file_notes + list(result.get("notes", []))
     name = name or re.sub(r"[^A-Za-z0-9_.-]", "_", Path(observed).stem + ("" if kind == "all" else f"_{kind}"))
     result = {"name": name, "observed": str(observed), "kind": kind, **result}
@@ -75,27 +74,84 @@ def run_diagnose(observed: str, kind: str = "all", surrogate: str | None = None,
     return result, written
 
 
+def _diagnose_fast(obs, surrogate, data_dir, resim, workers, seed) -> dict:
+    from embank_design.gap.diagnose import diagnose
+
+    sur = load_surrogate(surrogate, data_dir)
+    resimulate = None
+    if resim > 0:
+        from embank_design.gap.check import runs_dir
+        from embank_design.gap.resim import make_resimulator
+
+        resimulate = make_resimulator(resim, sur.resolution, workers, runs_dir(data_dir), sur.ranges["max_time_s"])
+    result = diagnose(obs, sur, resimulate=resimulate, seed=seed)
+    noise = {k: sur.noise(k) for k in sur.outputs if k in sur.coef}
+    result["noise_source"] = "surrogate cross-validated error"
+    result["noise_note"] = ("--fast: the surrogate's noise is its cross-validated error ("
+                            + ", ".join(f"{k} {v:.2f}" for k, v in noise.items() if k in ("uphill_penetration_m",
+                                                                                         "downhill_displacement_m"))
+                            + " in log), about twice the DEM's own seed scatter: effects that move an output by "
+                              "less than twice that are invisible to it; the default paired design is not")
+    result["notes"] = [result["noise_note"]] + list(result.get("notes", []))
+    return result
+
+
+def _diagnose_paired(obs, data_dir, workers, seed, model, resolution, seeds, scheduler, announce) -> dict:
+    from embank_design.gap.paired import assemble, plan_design, run_design
+    from embank_design.gap.paired_diagnose import diagnose_paired, usable_rows
+
+    used = usable_rows(obs)
+    if len(used) == 0:
+        return {"n_observations": int(len(obs)), "n_used": 0, "noise_source": "paired seed scatter", "where": [],
+                "effects": [], "best_effect": None, "ambiguous": False, "verdict": "insufficient", "competing": [],
+                "unexplained": None, "shrink": {"before": None, "after": None, "ratio": None, "interval": None},
+                "design": {"n_runs": 0}, "noise_per_row": [],
+                "notes": ["no usable observation (known block, reinforced, a measured output or an outcome)"]}
+    plan = plan_design(used, resolution, seeds, workers, data_dir, model)
+    if announce is not None:
+        announce(plan.line())
+    rows = run_design(plan, workers, scheduler, data_dir)
+    design = assemble(used, plan, rows)
+    result = diagnose_paired(obs, design, seed)
+    result["design"].update({"n_runs_needed": plan.n_runs, "n_runs_run_now": plan.n_todo,
+                             "estimate_s": plan.estimate_s, "per_run_s": plan.per_run_s})
+    return result
+
+
 BLIND_CHECK_KEYS = ("n_trials", "n_dem_trials", "top1_detectable", "wrong_commit_rate", "false_positive_rate",
                     "out_of_library_flagged", "median_shrink", "confusion", "detectability", "model_hash",
                     "n_detectable", "design_targets", "design_targets_met", "surrogate_cv", "simulator",
                     "surrogate_campaign", "seed", "impacts_per_trial")
+PAIRED_CHECK_KEYS = ("noise_source", "resolution", "model", "design_runs", "observation_runs", "rows_per_trial",
+                     "n_detectable_surrogate_noise", "observation_seeds")
 
 
 def run_blind_check(trials: int, seed: int, surrogate: str | None = None, simulator: str = "surrogate",
                     workers: int = 1, data_dir=None, out: str | None = None, progress=None,
-                    impacts: tuple[int, int] | None = None) -> tuple[dict, Path]:
-    from embank_design.gap.check import run_check
+                    impacts: tuple[int, int] | None = None, resolution: str = "campaign", model: str = "2d",
+                    scheduler: str | None = None, announce=None) -> tuple[dict, Path]:
+    """The blind check. simulator 'dem': the paired design on the fixed pool (check.run_check_paired,
+    `impacts` (lo, lo): rows a trial draws from the pool); 'surrogate': the short form."""
+    from embank_design.gap.check import ROWS_PER_TRIAL, run_check, run_check_paired
 
     sur = load_surrogate(surrogate, data_dir)
     # under data/gap/check/, apart from the diagnoses in data/gap/*.json that the report reads
-    path = Path(out) if out else gap_dir(data_dir) / "check" / f"check_{simulator}_{sur.campaign}.json"
+    stem = f"check_{simulator}_paired_{resolution}" if simulator == "dem" else f"check_{simulator}_{sur.campaign}"
+    path = Path(out) if out else gap_dir(data_dir) / "check" / f"{stem}.json"
     # the DEM trials' pseudo-observations are kept (each can be re-diagnosed); surrogate ones are
     # reproduced in seconds from the seed
     save = path.parent / f"{path.stem}_observations" if simulator == "dem" else None
     from embank_design.gap import truth  # noqa: PLC0415
 
-    summary = _jsonable(run_check(trials, seed, sur, simulator, workers, data_dir, progress=progress,
-                                  save_dir=save, impacts=impacts or truth.IMPACTS))
+    if simulator == "dem":
+        rows = impacts[0] if impacts else ROWS_PER_TRIAL
+        summary = run_check_paired(trials, seed, sur, workers, data_dir, resolution, model, rows_per_trial=rows,
+                                   scheduler=scheduler, progress=progress, save_dir=save, announce=announce)
+    else:
+        summary = run_check(trials, seed, sur, simulator, workers, data_dir, progress=progress,
+                            impacts=impacts or truth.IMPACTS)
+        summary["noise_source"] = "surrogate cross-validated error"
+    summary = _jsonable(summary)
     summary["observations_dir"] = str(save.relative_to(gap_dir(data_dir).parent)) if save else None
     write_text_atomic(path, json.dumps(summary, indent=1))
     if out is None:   # DESIGN §12: the scores under data/gap/blind_check.json, the detail beside
@@ -104,30 +160,48 @@ def run_blind_check(trials: int, seed: int, surrogate: str | None = None, simula
 
 
 def write_blind_check(summary: dict, detail: Path, folder: Path) -> Path:
-    """data/gap/blind_check.json: the surrogate trials' scores at the top level, the fresh-DEM
-    trials' scores (reported separately, #13) under `dem`, `n_dem_trials` their number. A
-    check of one simulator keeps what the file holds of the other."""
+    """data/gap/blind_check.json (DESIGN §12 keys plus `noise_source`): the fresh-DEM trials on the
+    paired design at the top level (`n_dem_trials` their number); the surrogate short form's
+    scores under `surrogate`. A check of one simulator keeps what the file holds of the other."""
     target = folder / "blind_check.json"
     old = json.loads(target.read_text()) if target.is_file() else {}
     short = {k: summary.get(k) for k in BLIND_CHECK_KEYS}
+    short.update({k: summary[k] for k in PAIRED_CHECK_KEYS if k in summary})
+    short["noise_source"] = summary.get("noise_source")
     short["detail"] = str(detail.relative_to(folder.parent))
+    old_is_paired = old.get("noise_source") == "paired seed scatter"
     if summary.get("simulator") == "dem":
-        merged = {k: v for k, v in old.items() if k != "dem"} or {k: None for k in BLIND_CHECK_KEYS}
-        merged["n_dem_trials"] = summary["n_trials"]
-        merged["dem"] = short
+        merged = dict(short, n_dem_trials=summary["n_trials"])
+        sur_old = old.get("surrogate") if old_is_paired else (
+            {k: v for k, v in old.items() if k not in ("dem", "surrogate")} if old else None)
+        if sur_old:
+            merged["surrogate"] = sur_old
+    elif old_is_paired:
+        merged = dict(old, surrogate=short)
     else:
-        merged = dict(short, n_dem_trials=old.get("n_dem_trials", 0))
-        if "dem" in old:
-            merged["dem"] = old["dem"]
+        merged = dict(short, n_dem_trials=0)
     write_text_atomic(target, json.dumps(merged, indent=1))
     return target
 
 
 def diagnosis_lines(r: dict) -> list[str]:
     """Plain-text summary of a diagnosis (the CLI prints it as tables)."""
-    out = [f"gap diagnosis of {r['observed']} ({r['kind']}): {r['n_used']} of {r['n_observations']} rows used; "
-           f"surrogate {r['surrogate']['campaign']} ({r['surrogate']['resolution']}, {r['surrogate']['n_rows']} runs)"]
+    if "surrogate" in r:
+        src = (f"surrogate {r['surrogate']['campaign']} ({r['surrogate']['resolution']}, {r['surrogate']['n_rows']} "
+               f"runs; noise: {r.get('noise_source', 'surrogate cross-validated error')})")
+    else:
+        dz = r.get("design") or {}
+        src = (f"paired DEM design ({dz.get('model', '2d')}, resolution {dz.get('resolution')}, seeds "
+               f"{','.join(map(str, dz.get('seeds') or []))}: {dz.get('n_runs')} runs, {dz.get('n_runs_run_now', 0)} "
+               f"run now; noise: {r.get('noise_source')})")
+    out = [f"gap diagnosis of {r['observed']} ({r['kind']}): {r['n_used']} of {r['n_observations']} rows used; {src}"]
     out += [f"note: {n}" for n in r["notes"]]
+    if r.get("noise_per_row"):
+        by = {}
+        for e in r["noise_per_row"]:
+            by.setdefault(e["output"], []).append(e["total_sd"])
+        out.append("noise per row (log; seed scatter there + the observation's scatter): " + ", ".join(
+            f"{k} {min(v):.2f}-{max(v):.2f}" for k, v in by.items()))
     if r.get("columns_used"):
         out.append(f"columns used: {', '.join(r['columns_used'])}")
     if r.get("decisive_columns"):
@@ -153,9 +227,9 @@ def print_diagnosis(r: dict) -> None:
                       "yes" if f["inside_noise"] else "NO")
     con.print(t)
     for f in r["where"]:
-        if f.get("regime") in ("location", "collapse"):
+        if f.get("regime") in ("location", "collapse", "effect") or f.get("output") == "outcome":
             con.print(f"  {f['text']}")
-    sig = r["surrogate"].get("signatures") or {}
+    sig = (r.get("surrogate") or {}).get("signatures") or {}
     if sig:
         t = Table(title="Effect signatures (surrogate): d ln y per unit dose, and its change with ln E")
         for c in ("effect", "uphill", "uphill x lnE", "downhill", "downhill x lnE"):
@@ -186,6 +260,75 @@ def print_diagnosis(r: dict) -> None:
 
 
 def check_lines(s: dict) -> list[str]:
+    if s.get("noise_source") == "paired seed scatter":
+        return check_lines_paired(s)
+    return check_lines_surrogate(s)
+
+
+def detectability_rows(s: dict) -> list[dict]:
+    """The paired check's detectability table flat: effect, strength, energy, the shift over both
+    noises side by side."""
+    out = []
+    for name, by_s in (s.get("detectability") or {}).items():
+        for key, by_e in by_s.items():
+            for e, v in by_e.items():
+                out.append({"effect": name, "strength": v.get("strength"), "energy": e, "output": v.get("output"),
+                            "shift_log": v.get("shift_log"), "paired_noise_log": v.get("paired_noise_log"),
+                            "surrogate_noise_log": v.get("surrogate_noise_log"),
+                            "shift_over_paired_noise": v.get("shift_over_noise"),
+                            "shift_over_surrogate_noise": v.get("shift_over_surrogate_noise"),
+                            "collapse_p": [v.get("collapse_p_baseline"), v.get("collapse_p_effect")]})
+    return out
+
+
+def check_lines_paired(s: dict) -> list[str]:
+    fmt = lambda v, f=".2f": "-" if v is None else format(v, f)  # noqa: E731
+    t, met = s.get("design_targets", {}), s.get("design_targets_met", {})
+    from embank_design.gap.check import AT_MOST
+
+    def scored(key, label):
+        ok = "met" if met.get(key) else "NOT met"
+        return f"  {label}: {fmt(s.get(key))} (target {'<=' if key in AT_MOST else '>='} {t.get(key)}: {ok})"
+
+    dz = s.get("design") or {}
+    lines = [f"blind check on the paired DEM design: {s['n_trials']} fresh-DEM trials, seed {s['seed']}, model "
+             f"{s.get('model')}, resolution {s.get('resolution')}, {s.get('rows_per_trial')} of the pool's "
+             f"{len(s.get('pool') or [])} conditions a trial on packing seeds {s.get('observation_seeds')} "
+             f"(design seeds {dz.get('seeds')}); {s.get('design_runs')} design runs ({s.get('design_runs_run_now')} "
+             f"run now) + {s.get('observation_runs')} observation runs; {s['wall_time_s']:.0f} s",
+             f"noise: {s['noise_source']} (median seed scatter of log y: " + ", ".join(
+                 f"{k} {v:.2f}" for k, v in (dz.get("seed_scatter_log") or {}).items() if v is not None) + ")",
+             f"DESIGN §10 scores ({s.get('n_detectable')} detectable single-effect trials: an output moved by > 2 "
+             f"noise or the outcome flipped; {s.get('n_detectable_surrogate_noise')} under the surrogate's noise):",
+             scored("top1_detectable", "top-1 on detectable trials"),
+             scored("wrong_commit_rate", "wrong committed answers, all trials"),
+             scored("false_positive_rate", "false positives, null trials"),
+             scored("out_of_library_flagged", "out-of-library flagged"),
+             scored("median_shrink", "median held-out shrink, detectable trials"),
+             f"  trials by kind: {s['n_by_kind']}",
+             "  confusion (true -> predicted):"]
+    for tr, row in s["confusion"].items():
+        hits = ", ".join(f"{p}: {n}" for p, n in row.items() if n)
+        lines.append(f"    {tr}: {hits}")
+    lines.append("detectability: |shift| / noise of the most-moved output at the middle of the truth's strengths, "
+                 "paired seed scatter vs surrogate noise (each with 20 % measurement scatter)")
+    lines.append(f"  {'effect':<19}{'strength':>9}  {'energy':>8}  {'output':<24}{'shift':>7}{'paired':>8}"
+                 f"{'surrog.':>8}   collapse p")
+    for r in detectability_rows(s):
+        lines.append(f"  {r['effect']:<19}{fmt(r['strength'], '+.2f'):>9}  {r['energy']:>8}  {str(r['output']):<24}"
+                     f"{fmt(r['shift_log'], '+.2f'):>7}{fmt(r['shift_over_paired_noise'], '.1f'):>8}"
+                     f"{fmt(r['shift_over_surrogate_noise'], '.1f'):>8}   {fmt(r['collapse_p'][0])} -> "
+                     f"{fmt(r['collapse_p'][1])}")
+    lines.append("trials:")
+    for r in s.get("trials_detail", []):
+        lines.append(f"  {r['trial']:>2} {r['kind']:<8} {', '.join(f'{n}={v:.2f}' for n, v in r['truth'].items()) or '-':<40} "
+                     f"-> {r['verdict']:<10} {r['best_effect'] or '-':<19} unexplained {r['unexplained']}, "
+                     f"shift/noise {r.get('max_shift_over_noise', 0):.1f} (surrogate noise "
+                     f"{r.get('max_shift_over_surrogate_noise', 0):.1f}){', outcome flip' if r.get('outcome_flip') else ''}")
+    return lines
+
+
+def check_lines_surrogate(s: dict) -> list[str]:
     fmt = lambda v: "-" if v is None else f"{v:.2f}"  # noqa: E731
     t, met = s.get("design_targets", {}), s.get("design_targets_met", {})
 

@@ -238,7 +238,7 @@ def summarise(records: list[dict], trials: int, seed: int, simulator: str, sur: 
         "trials_detail": records,
     }
     # DESIGN §10/§12 scoring: detectable trials by the noise, wrong commits over all trials
-    det = [r for r in single if r.get("max_shift_over_noise", 0.0) > DETECTABLE_SHIFT]
+    det = [r for r in single if r.get("detectable", r.get("max_shift_over_noise", 0.0) > DETECTABLE_SHIFT)]
 
     def wrong(r):
         b = r["best_effect"]
@@ -291,3 +291,177 @@ def _median_rel_error(items: list[dict]) -> float | None:
 
 def fit_for_check(campaign: str, data_dir=None) -> Surrogate:
     return fit_surrogate(pd.read_csv(campaign_csv(campaign, data_dir)), campaign)
+
+
+def pool_observations(per_series: int = 3, data_dir=None, campaign: str = "effects") -> pd.DataFrame:
+    """The fixed pool of off-grid conditions (gap/pool.py) on the effect campaign's section,
+    normalised as the diagnosis reads observations."""
+    from embank_design.gap.pool import pool_frame
+    from embank_design.gap.surrogate import _geometry_of
+
+    geometry = _geometry_of(pd.read_csv(campaign_csv(campaign, data_dir)))
+    return normalise(pool_frame(geometry, per_series))
+
+
+# ---- the blind check on the paired DEM design (issue 26) -------------------------------------------
+ROWS_PER_TRIAL = 5      # of the pool's conditions, drawn without replacement per trial
+
+
+def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, data_dir=None,
+                     resolution: str = "campaign", model: str = "2d", per_series: int = 3,
+                     rows_per_trial: int = ROWS_PER_TRIAL, scheduler: str | None = None, progress=None,
+                     save_dir=None, announce=None) -> dict:
+    """`trials` blind trials on the fixed pool (gap/pool.py) with the paired design run once for it
+    (shared by every trial) and each trial's observations fresh DEM runs on the pool's rows it
+    draws, on packing seeds the design does not use (pool.OBSERVATION_SEEDS). `sur`: the surrogate
+    whose noise the detectability table shows beside the paired design's."""
+    from embank_design.campaign.runners import make_case_runner
+    from embank_design.gap.paired import assemble, plan_design, run_design
+    from embank_design.gap.paired_diagnose import diagnose_paired
+    from embank_design.gap.pool import OBSERVATION_SEEDS
+
+    pool = pool_observations(per_series, data_dir, sur.campaign)
+    if not 3 <= rows_per_trial <= len(pool):
+        raise ValueError(f"rows_per_trial={rows_per_trial} is outside the valid range [3, {len(pool)}]")
+    t0 = time.perf_counter()
+    plan = plan_design(pool, resolution, workers=workers, data_dir=data_dir, model=model)
+    if announce is not None:
+        announce(plan.line())
+    design = assemble(pool, plan, run_design(plan, workers, scheduler, data_dir))
+    import os
+
+    from embank_design.campaign.runners import load_case_function
+    from embank_design.gap.paired import CASE_FUNCTION_ENV
+
+    other = os.environ.get(CASE_FUNCTION_ENV)   # a stand-in simulator (tests) runs the truth too
+    run_obs = make_case_runner(f"gap_check_paired_{resolution}", workers=workers, scheduler=scheduler,
+                               data_dir=runs_dir(data_dir),
+                               case_fn=load_case_function(other) if other else truth.run_truth_case)
+    records = []
+    for k in range(trials):
+        kind = truth.KINDS[k % len(truth.KINDS)]
+        trng = np.random.default_rng([seed, k, 26])
+        t = truth.draw_truth(trng, kind, design.effects)
+        rows = np.sort(trng.choice(len(pool), rows_per_trial, replace=False))
+        seeds = trng.choice(OBSERVATION_SEEDS, rows_per_trial)
+        runs = run_obs(truth.pool_truth_cases(pool, rows, seeds, t["effects"], resolution))
+        scatter = float(trng.uniform(0.1, 0.3))
+        n_out = int(trng.integers(0, 2))
+        frame = truth.pool_observation_frame(pool, rows, runs, k, scatter, n_out, trng)
+        if save_dir is not None:
+            from pathlib import Path
+
+            Path(save_dir).mkdir(parents=True, exist_ok=True)
+            frame.to_csv(Path(save_dir) / f"trial_{k:03d}.csv", index=False)
+        obs = normalise(frame)
+        sub = design.subset(rows)
+        sub.obs = obs   # the trial's rows: the same conditions as the pool's, with outputs
+        res = diagnose_paired(obs, sub, seed=seed + k)
+        rec = _record(k, t, scatter, n_out, len(rows), res)
+        rec.update(paired_shifts(sub, sur, t["effects"], scatter))
+        rec["rows"] = rows.tolist()
+        rec["seeds"] = seeds.tolist()
+        rec["outcomes"] = [str(o) for o in obs["outcome"]]
+        rec["fit"] = res.get("fit")
+        records.append(rec)
+        if progress is not None:
+            progress(k + 1, trials)
+    summary = summarise(records, trials, seed, "dem", sur, time.perf_counter() - t0)
+    summary.update({"noise_source": "paired seed scatter", "design": design.to_dict(),
+                    "design_runs": plan.n_runs, "design_runs_run_now": plan.n_todo,
+                    "observation_runs": trials * rows_per_trial, "rows_per_trial": rows_per_trial,
+                    "pool": [{"test_id": str(r["test_id"]), "source": str(r["source"]), "energy_kJ": float(r["energy_J"]) / 1e3,
+                              "mass_kg": float(r["mass_kg"]), "velocity_m_s": float(r["velocity_m_s"]),
+                              "impact_height_m": float(r["impact_height_m"])} for _, r in pool.iterrows()],
+                    "observation_seeds": list(OBSERVATION_SEEDS), "resolution": resolution, "model": model,
+                    "impacts_per_trial": [rows_per_trial, rows_per_trial],
+                    "detectability": detectability_paired(design, sur),
+                    "model_hash": design.model_hashes[0] if len(design.model_hashes) == 1 else design.model_hashes,
+                    "surrogate_noise_log": {k: _noise(sur, k, 0.0) for k in truth.OBSERVED_COLUMNS if k in sur.coef}})
+    summary["n_detectable_surrogate_noise"] = sum(
+        1 for r in records if r["kind"] == "one" and r.get("max_shift_over_surrogate_noise", 0.0) > DETECTABLE_SHIFT)
+    try:
+        summary["surrogate_cv"] = sur.cv or {}
+    except AttributeError:
+        summary["surrogate_cv"] = {}
+    return summary
+
+
+def _truth_shift(design, effects: dict, output: str) -> np.ndarray:
+    lib = {n: s for n, s in effects.items() if n in design.effects}
+    tot = np.zeros(design.n)
+    for n, s in lib.items():
+        tot = tot + design.delta(output, n, [s])[0]
+    return tot
+
+
+def paired_shifts(design, sur: Surrogate, effects: dict, scatter: float) -> dict:
+    """The truth's shift of each observed output at the trial's rows (paired design, at the true
+    strengths, effects added in the log) over the noise: the paired seed scatter and, beside it,
+    the surrogate's; and whether it flips the most likely outcome of a row. Detectable (DESIGN
+    §10): a shift beyond DETECTABLE_SHIFT noise, or an outcome flip."""
+    lib = {n: s for n, s in effects.items() if n in design.effects}
+    if not lib:
+        return {"max_shift_over_noise": 0.0, "max_shift_over_surrogate_noise": 0.0, "snr": 0.0,
+                "outcome_flip": False, "detectable": False}
+    meas = math.log1p(scatter)
+    zp, zs, ss = 0.0, 0.0, 0.0
+    for k in truth.OBSERVED_COLUMNS:
+        if k not in design.base:
+            continue
+        sh = _truth_shift(design, effects, k)
+        z = np.abs(sh) / np.sqrt(design.noise(k) ** 2 + meas**2)
+        if np.isfinite(z).any():
+            zp = max(zp, float(np.nanmax(z)))
+            ss += float(np.nansum(z**2))
+        if k in sur.coef:
+            zsur = np.abs(sh) / _noise(sur, k, scatter)
+            if np.isfinite(zsur).any():
+                zs = max(zs, float(np.nanmax(zsur)))
+    p0 = design.outcome_p(None, [0.0])[0]
+    flip = False
+    if len(lib) == 1:
+        (n, s), = lib.items()
+        p1 = design.outcome_p(n, [s])[0]
+        flip = bool(np.any(np.argmax(p1, axis=1) != np.argmax(p0, axis=1)))
+    return {"max_shift_over_noise": zp, "max_shift_over_surrogate_noise": zs, "snr": math.sqrt(ss),
+            "outcome_flip": flip, "detectable": bool(zp > DETECTABLE_SHIFT or flip)}
+
+
+def detectability_paired(design, sur: Surrogate, scatter: float = 0.2) -> dict:
+    """Per effect and pool condition (by energy): the largest shift of an observed output at the
+    middle of the truth's strengths (each side of zero where it has two), over the paired seed
+    scatter and over the surrogate's noise, each with the nominal 20 % measurement scatter."""
+    meas = math.log1p(scatter)
+    out = {}
+    for name in design.effects:
+        if name not in truth.TRUTH_RANGES:
+            continue
+        out[name] = {}
+        for lo, hi in truth.TRUTH_RANGES[name]:
+            s = 0.5 * (lo + hi)
+            p0 = design.outcome_p(None, [0.0])[0][:, 1]
+            p1 = design.outcome_p(name, [s])[0][:, 1]
+            for i in range(design.n):
+                best = None
+                for k in truth.OBSERVED_COLUMNS:
+                    if k not in design.base:
+                        continue
+                    sh = float(design.delta(k, name, [s])[0, i])
+                    if not math.isfinite(sh):
+                        continue
+                    zp = abs(sh) / math.hypot(float(design.noise(k)[i]), meas)
+                    zs = abs(sh) / _noise(sur, k, scatter) if k in sur.coef else None
+                    if best is None or zp > best["shift_over_noise"]:
+                        best = {"output": k, "shift_log": sh, "paired_noise_log": math.hypot(float(design.noise(k)[i]), meas),
+                                "surrogate_noise_log": _noise(sur, k, scatter) if k in sur.coef else None,
+                                "shift_over_noise": zp, "shift_over_surrogate_noise": zs}
+                e = f"{float(design.obs['energy_J'].iloc[i]) / 1e3:.0f} kJ"
+                key = f"{s:+.2f}"
+                best = best or {"output": None, "shift_over_noise": 0.0, "shift_over_surrogate_noise": None}
+                best.update({"strength": s, "collapse_p_baseline": float(p0[i]), "collapse_p_effect": float(p1[i]),
+                             "detectable": bool(best["shift_over_noise"] > DETECTABLE_SHIFT or
+                                                (p0[i] < 0.5) != (p1[i] < 0.5)),
+                             "detectable_surrogate_noise": bool((best.get("shift_over_surrogate_noise") or 0.0) > DETECTABLE_SHIFT)})
+                out[name].setdefault(key, {})[e] = best
+    return out

@@ -5,10 +5,11 @@ literature, a reference, and a physical mapping onto the DEM model. The impact r
 two hooks below whenever `case.effects` is non-empty:
 
 - `apply_to_case(case, mats) -> (case, mats)` before the build: changes of the block (its mapping
-  onto the slice) and of material fields that an impact sets itself (fill stiffness, bond-strength
-  scale), so that no effect forces a new construction (the embankment cache stays valid);
+  onto the slice), the slice parameter and the fill's contact stiffness (strain_rate,
+  particle_scale: built in, a new construction per stiffness and seed);
 - `apply_to_model(case, mats, built)` after the preparation, before the block is placed: changes of
-  the built model (interface friction, facing bond stiffness, pre-broken bonds).
+  the built model (the fill's impact-time bond strength, `fill_at_impact`;
+  interface friction, facing bond stiffness, pre-broken bonds).
 
 Every effect also gives its "dose" `dose(strength, x)`: the physical size of the change at the
 conditions x (e.g. log of the stiffness multiplier). The surrogate (gap/surrogate.py) is linear and
@@ -192,11 +193,24 @@ def apply_to_case(case: CaseSpec, mats: MaterialSet) -> tuple[CaseSpec, Material
         k *= float(rate_factor(s["strain_rate"], blk.velocity_m_s))
     if s.get("particle_scale", 0.0) != 0.0:
         k *= particle_factor(s["particle_scale"], mean_radius_m(case.embankment.resolution))
-    if k != 1.0:
+    if k != 1.0:   # built in: see fill_at_impact for why the stiffness is not changed at impact
         mats = mats.with_(soil_kn_N_m=mats.soil_kn_N_m * k, soil_ks_N_m=mats.soil_ks_N_m * k)
-    if s.get("soil_cohesion", 0.0) != 0.0:
-        mats = mats.with_(bond_strength_scale=mats.bond_strength_scale * (1.0 + s["soil_cohesion"]))
     return case, mats
+
+
+def fill_at_impact(case: CaseSpec, mats: MaterialSet) -> MaterialSet | None:
+    """The fill's impact-time bond strength under soil_cohesion: x (1 + strength) (None when off).
+    Put on the prepared section by `apply_to_model`, not built in: bond strength keys the
+    embankment cache, so changing it before the build cost a new construction (~100 s at campaign
+    resolution) per strength and seed, and the paired design compared different packings of the
+    same seed (issue 26). The contact stiffness (strain_rate, particle_scale) stays built in:
+    raised at impact it multiplies the at-rest contact forces of the packing (measured, Meano
+    8700 kg at 21.4 m/s, seed 0, strain_rate 1.0: the section collapsed, against no collapse
+    when built at that stiffness)."""
+    c = _strengths(case).get("soil_cohesion", 0.0)
+    if c == 0.0:
+        return None
+    return mats.with_(bond_strength_scale=mats.bond_strength_scale * (1.0 + c))
 
 
 def apply_to_model(case: CaseSpec, mats: MaterialSet, built) -> None:
@@ -205,6 +219,14 @@ def apply_to_model(case: CaseSpec, mats: MaterialSet, built) -> None:
 
     s = _strengths(case)
     model = built.model
+    fill = fill_at_impact(case, mats)
+    if fill is not None:   # the fill's bond strength at impact, as `prepare` sets it
+        from embank_design.embankment.builder import settle
+        from embank_design.impact.setup import PREP_SETTLE_S, set_fill_stiffness
+
+        set_fill_stiffness(built, fill)
+        model.set_phase(local_damping=0.7, dt_safety=0.25)
+        settle(model, PREP_SETTLE_S, ratio=1e-3)
     if s.get("interface_friction", 0.0) != 0.0:
         mu = float(np.clip(mats.soil_geogrid_mu * (1.0 + s["interface_friction"]), 0.05, 1.0))
         model.set_pair("soil", "geogrid", mu=mu)

@@ -77,6 +77,9 @@ def read_observations(path: str | Path) -> pd.DataFrame:
     if missing:
         raise SpecError(f"observed={str(path)!r} lacks column(s) {', '.join(missing)}; "
                         f"valid columns: {', '.join(SCHEMA)}")
+    if len(table) == 0:
+        raise SpecError(f"observed={str(path)!r} has a header but no data rows; give at least one impact "
+                        "(one row a test)")
     check_rows(table, str(path))
     obs = normalise(table)
     unknown = [c for c in table.columns if c not in SCHEMA + EXTRA_COLUMNS]

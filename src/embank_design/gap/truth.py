@@ -201,3 +201,49 @@ def simulate_dem(cases: list[CaseSpec], effects: dict, workers: int, campaign: s
     rows = run(with_fx)
     return (np.array([r["uphill_penetration_m"] for r in rows], float),
             np.array([r["downhill_displacement_m"] for r in rows], float), {})
+
+
+# ---- pseudo-observations on the paired design's pool (issue 26) -----------------------------------
+OBSERVED_COLUMNS = ("uphill_penetration_m", "downhill_displacement_m", "impact_force_kN", "impact_duration_s",
+                    "crest_settlement_m")
+OUTLIER_COLUMNS = ("uphill_penetration_m", "downhill_displacement_m")
+
+
+def pool_truth_cases(pool_obs: pd.DataFrame, rows, seeds, effects: dict, resolution: str) -> list[CaseSpec]:
+    """The truth's fresh runs: pool rows `rows` on packing seeds `seeds` (none of the design's),
+    with the truth's effects (OUTSIDE among them for kind 'outside', run by run_truth_case)."""
+    from embank_design.gap.resim import case_of
+
+    return [replace(case_of(pool_obs.iloc[int(i)], resolution, tuple(sorted(effects.items()))), seed=int(s))
+            for i, s in zip(rows, seeds)]
+
+
+def pool_observation_frame(pool_obs: pd.DataFrame, rows, runs: list[dict], trial: int, scatter: float,
+                           n_outliers: int, rng: np.random.Generator) -> pd.DataFrame:
+    """What the diagnosis sees of a trial on the pool: the rows' conditions, the outputs of the
+    fresh runs with measurement scatter (and `n_outliers` gross errors in the displacements), the
+    outcome; a collapsed run's displacements are reported as measured after the collapse."""
+    from embank_design.gap.paired import outcome_of
+
+    vals = {k: np.array([float(r[k]) if r.get(k) is not None else np.nan for r in runs]) for k in OBSERVED_COLUMNS}
+    for k in OBSERVED_COLUMNS:
+        vals[k] = add_scatter(rng, vals[k], scatter, n_outliers if k in OUTLIER_COLUMNS else 0)
+    out = []
+    for j, (i, r) in enumerate(zip(rows, runs)):
+        p = pool_obs.iloc[int(i)]
+        o = outcome_of(r)
+        row = {"test_id": f"T{trial}-{j:02d}", "source": str(p["source"]), "kind": "measured",
+               "energy_kJ": float(p["energy_J"]) / 1e3, "mass_kg": float(p["mass_kg"]),
+               "velocity_m_s": float(p["velocity_m_s"]), "shape": str(p["shape"]),
+               "block_size_m": float(p["block_size_m"]), "height_m": float(p["height_m"]),
+               "base_width_m": float(p["base_width_m"]), "uphill_face_deg": float(p["uphill_face_deg"]),
+               "downhill_face_deg": float(p["downhill_face_deg"]), "n_layers": int(p["n_layers"]),
+               "impact_height_m": float(p["impact_height_m"]), "thickness_at_impact_m": float(p["sp_m"]),
+               "reinforced": "true", "impact_number": 1, "outcome": o,
+               "notes": "displacements measured after the collapse" if o == "collapsed" else "",
+               "measurement_scatter": NOMINAL_SCATTER}
+        for k in OBSERVED_COLUMNS:
+            v = vals[k][j]
+            row[k] = repr(float(v)) if np.isfinite(v) and v > 0 else ""
+        out.append(row)
+    return pd.DataFrame(out).astype(str)

@@ -37,6 +37,8 @@ def main() -> int:
     p.add_argument("--with-2d", action="store_true")
     p.add_argument("--out-dir", default=None)
     p.add_argument("--results", default="bench/results/meano3d.jsonl")
+    p.add_argument("--lever", action="append", default=[],
+                   help="NAME=VALUE of runner3d.LEVERS (repeatable): a lever study")
     a = p.parse_args()
     v = CAL_BLOCK.velocity_m_s if a.energy_kJ is None else math.sqrt(2e3 * a.energy_kJ / CAL_BLOCK.mass_kg)
     block = BlockSpec(CAL_BLOCK.mass_kg, v, "cubic", CAL_BLOCK.density_kg_m3)
@@ -45,7 +47,8 @@ def main() -> int:
     case = CaseSpec(spec, block, impact_height_m=3.0, seed=a.seed, impact_number=a.impact_number,
                     max_time_s=a.max_time)
     t0 = time.perf_counter()
-    run = run_impact3d(case, half_length_m=a.half_length, full=a.full, pictures=bool(a.out_dir),
+    levers = {kv.split("=")[0]: float(kv.split("=")[1]) for kv in a.lever}
+    run = run_impact3d(case, half_length_m=a.half_length, full=a.full, pictures=bool(a.out_dir), levers=levers,
                        progress=lambda f, text: print(f"{time.perf_counter() - t0:7.1f} s  {text}",
                                                       flush=True) if int(f * 1000) % 50 == 0 else None)
     row = {"options": vars(a), "energy_kJ": block.energy_J / 1e3, "outputs": run.outputs}

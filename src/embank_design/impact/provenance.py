@@ -68,7 +68,8 @@ def case_model_hash(case: config.CaseSpec) -> str:
     return model_hash(case, _materials(case.embankment.materials))
 
 
-def model_payload_3d(case: config.CaseSpec, fill, res, half_length_m: float, full: bool) -> dict:
+def model_payload_3d(case: config.CaseSpec, fill, res, half_length_m: float, full: bool,
+                     levers: dict | None = None) -> dict:
     """What `model_hash_3d` hashes: the 3D fill's micro-parameters, the sphere sizes, the
     segment's half length and half/full form, the segment builder and 3D solver versions and
     the 3D kernel sources (dem3d.kernel_cache)."""
@@ -79,12 +80,12 @@ def model_payload_3d(case: config.CaseSpec, fill, res, half_length_m: float, ful
     return {"model": "3d", "fill": asdict(fill), "resolution": asdict(res),
             "half_length_m": float(half_length_m), "full": bool(full),
             "segment_version": SEGMENT_VERSION, "solver_version": SOLVER3D,
-            "kernels": numbers_hash_3d()}
+            "kernels": numbers_hash_3d(), **({"levers": dict(sorted(levers.items()))} if levers else {})}
 
 
 def model_hash_3d(case: config.CaseSpec, fill, res, half_length_m: float, full: bool = False,
-                  n: int = 12) -> str:
+                  n: int = 12, levers: dict | None = None) -> str:
     """Short stable hash of the 3D model a run of `case` uses (the 2D `model_hash`'s rule)."""
-    payload = json.dumps(model_payload_3d(case, fill, res, half_length_m, full), sort_keys=True,
+    payload = json.dumps(model_payload_3d(case, fill, res, half_length_m, full, levers), sort_keys=True,
                          separators=(",", ":"))
     return hashlib.sha256(payload.encode()).hexdigest()[:n]

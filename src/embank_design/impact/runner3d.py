@@ -141,6 +141,39 @@ def _material(model, fill: Fill3D) -> None:
         model.set_pair("block", "geogrid", mu=BLOCK_MU)
 
 
+# Levers of the issue's "if a target will not come" list that act on a built segment without
+# rebuilding it (a study, not the model: defaults are none): each raises a resistance or the
+# dissipation, so the built state stays in equilibrium.
+LEVERS = {
+    "interface_mu": "fill–geogrid contact friction [-] (built with 0.46 × 0.65)",
+    "fill_mu_r": "fill rolling resistance [-] (the element fit's 0.1)",
+    "cohesion_factor": "fill bonds' stiffness and so strength × this [-] (c ∝ it)",
+    "contact_damping": "viscous damping ratio of every contact [-] (the build's 0.2)",
+}
+
+
+def apply_levers(model, seg: Segment, levers: dict) -> None:
+    """Set the LEVERS named in `levers` on the built segment (before the block is placed)."""
+    for name, v in levers.items():
+        if name not in LEVERS:
+            raise ValueError(f"lever {name!r}: valid {sorted(LEVERS)}")
+        v = float(v)
+        if name == "interface_mu":
+            model.set_pair("fill", "geogrid", mu=v)
+        elif name == "fill_mu_r":
+            model.set_pair("fill", "fill", mu_r=v)
+        elif name == "cohesion_factor":
+            soil = (seg.bond_role == ROLE_SOIL)
+            model.bonds.kn[soil] *= v
+            model.bonds.kt[soil] *= v
+            model._forces_valid = False
+        elif name == "contact_damping":
+            names = [m.name for m in model.materials.materials]
+            for a in names:
+                for b in names:
+                    model.set_pair(a, b, beta_n=v, beta_t=v)
+
+
 def _remove_bodies(model) -> None:
     model.bodies = st.empty_bodies()
     model._invalidate()
@@ -193,10 +226,12 @@ def _torn_layers(seg: Segment, newly: np.ndarray, full: bool, block_size_m: floa
 
 def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
                  fill: Fill3D | None = None, full: bool = False, progress=None,
-                 pictures: bool = False, segment: Segment | None = None) -> Impact3D:
+                 pictures: bool = False, segment: Segment | None = None,
+                 levers: dict | None = None) -> Impact3D:
     """Simulate `case` on the 3D segment. `progress(fraction, text)` is called as the run goes;
     `pictures` keeps the footprint depth at every record and the energy split at every record.
-    `segment` : a built segment to use (else the cached one for the case)."""
+    `segment` : a built segment to use (else the cached one for the case)
+    levers : {name: value} of LEVERS, a lever study on the built segment (in the model hash)"""
     t_wall = time.perf_counter()
     if case.effects:
         raise ValueError(f"effects={case.effects!r}: the effect library (DESIGN §10) is not "
@@ -208,7 +243,8 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
     res = preset3d(case.embankment.resolution)
     spec = case.embankment
     length = 2.0 * half_length_m if full else half_length_m
-    m_hash = model_hash_3d(case, fill, res, half_length_m, full)
+    levers = dict(levers or {})
+    m_hash = model_hash_3d(case, fill, res, half_length_m, full, levers=levers)
     if segment is None:
         segment = get_segment(spec, case.seed, fill, res, length, spec.reinforced,
                               progress=(lambda k, n: progress(0.3 * k / n, f"building layer {k}/{n}"))
@@ -217,6 +253,7 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
     model = seg.model
     build_info = dict(seg.info)
     _material(model, fill)
+    apply_levers(model, seg, levers)
     z_c = half_length_m if full else 0.0
     sec = _Section(spec)
     g = spec.geometry
@@ -388,6 +425,7 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
         "slice_model": None, "slice_parameter": None, "slice_width_m": None,
         "segment_half_length_m": half_length_m,
         "full_model": bool(full),
+        "levers": levers,
         "block_size_m": case.block.size_m,
         "model_hash": m_hash,
         "n_particles": int(model.n_spheres),

@@ -184,3 +184,27 @@ def test_the_section_footprint_reads_a_hole_in_the_face():
     far = (np.abs(S.ravel() - s_imp) < 0.3) & (Z.ravel() > 0.5)
     moved2 = xy + np.outer(far, 0.1 * n_in)
     assert fp(moved2[:, 0], moved2[:, 1], Z.ravel(), before["r"]) == pytest.approx(0.0)
+
+
+def test_levers_act_on_the_built_segment_and_are_in_the_model_hash(tiny_segment):
+    from embank_design.embankment.materials3d import Fill3D, preset3d
+    from embank_design.embankment.segment3d import ROLE_SOIL
+    from embank_design.impact.provenance import model_hash_3d
+    from embank_design.impact.runner3d import _material, apply_levers
+
+    m = tiny_segment.model
+    _material(m, Fill3D())
+    soil = tiny_segment.bond_role == ROLE_SOIL
+    kn0 = m.bonds.kn[soil].copy()
+    apply_levers(m, tiny_segment, {"interface_mu": 0.6, "cohesion_factor": 3.0, "fill_mu_r": 0.3,
+                                   "contact_damping": 0.5})
+    ids = m.materials.id
+    assert m.mats.mu[ids("fill"), ids("geogrid")] == 0.6
+    assert m.mats.mu_r[ids("fill"), ids("fill")] == 0.3
+    assert m.mats.beta_n[ids("block"), ids("fill")] == 0.5
+    np.testing.assert_allclose(m.bonds.kn[soil], 3.0 * kn0)
+    with pytest.raises(ValueError, match="lever 'friction'"):
+        apply_levers(m, tiny_segment, {"friction": 1.0})
+    res = preset3d("tiny")
+    assert model_hash_3d(CASE, Fill3D(), res, 0.6) != \
+        model_hash_3d(CASE, Fill3D(), res, 0.6, levers={"interface_mu": 0.6})

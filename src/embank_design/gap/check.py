@@ -376,6 +376,7 @@ def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, d
                     "observation_seeds": list(OBSERVATION_SEEDS), "resolution": resolution, "model": model,
                     "impacts_per_trial": [rows_per_trial, rows_per_trial],
                     "detectability": detectability_paired(design, sur),
+                    "detectability_top": detectability_paired(design, sur, at="top"),
                     "model_hash": design.model_hashes[0] if len(design.model_hashes) == 1 else design.model_hashes,
                     "surrogate_noise_log": {k: _noise(sur, k, 0.0) for k in truth.OBSERVED_COLUMNS if k in sur.coef}})
     summary["n_detectable_surrogate_noise"] = sum(
@@ -428,10 +429,11 @@ def paired_shifts(design, sur: Surrogate, effects: dict, scatter: float) -> dict
             "outcome_flip": flip, "detectable": bool(zp > DETECTABLE_SHIFT or flip)}
 
 
-def detectability_paired(design, sur: Surrogate, scatter: float = 0.2) -> dict:
+def detectability_paired(design, sur: Surrogate, scatter: float = 0.2, at: str = "middle") -> dict:
     """Per effect and pool condition (by energy): the largest shift of an observed output at the
-    middle of the truth's strengths (each side of zero where it has two), over the paired seed
-    scatter and over the surrogate's noise, each with the nominal 20 % measurement scatter."""
+    middle of the truth's strengths (each side of zero where it has two; `at="top"`: at the far
+    end of each range, the designed strengths), over the paired seed scatter and over the
+    surrogate's noise, each with the nominal 20 % measurement scatter."""
     meas = math.log1p(scatter)
     out = {}
     for name in design.effects:
@@ -439,7 +441,7 @@ def detectability_paired(design, sur: Surrogate, scatter: float = 0.2) -> dict:
             continue
         out[name] = {}
         for lo, hi in truth.TRUTH_RANGES[name]:
-            s = 0.5 * (lo + hi)
+            s = 0.5 * (lo + hi) if at == "middle" else (lo if hi <= 0 else hi)
             p0 = design.outcome_p(None, [0.0])[0][:, 1]
             p1 = design.outcome_p(name, [s])[0][:, 1]
             for i in range(design.n):

@@ -169,6 +169,14 @@ def test_the_blind_check_is_summarised_in_the_gap_section_and_is_not_a_diagnosis
                      dict(blind, n_dem_trials=20, dem=dem))["text"]
     assert "on 120 surrogate trials" in text
     assert "On 20 trials whose observations are fresh DEM runs: it named the right effect in 50% of the 4" in text
+    # the paired-design layout (issue 26): the DEM check at the top, the surrogate's below
+    paired = dict(dem, simulator="dem", resolution="tiny", noise_source="paired seed scatter",
+                  design_targets_met={"a": True, "b": False, "c": True}, surrogate=blind)
+    text = gap_block([("reference_tests_measured", {"best_effect": None, "shrink": {}})], paired)["text"]
+    assert ("on 20 trials whose observations are fresh DEM runs (tiny resolution, noise: paired seed "
+            "scatter) with a hidden effect: it named the right effect in 50% of the 4") in text
+    assert "it met 2 of the 3 targets of its design" in text
+    assert "On 120 surrogate trials: it named the right effect in 82% of the 17" in text
 
 
 def test_the_gap_section_says_what_was_checked_found_and_means_for_the_design():

@@ -208,8 +208,22 @@ def gap_block(docs: list[tuple[str, dict]], blind: dict | None = None) -> dict:
                     f"of all trials, and flagged effects outside its library in "
                     f"{pct(b.get('out_of_library_flagged'))}")
 
-        check = (f" The diagnosis method was itself tested blind, on {blind.get('n_trials')} surrogate trials "
-                 f"with a hidden effect: {scores(blind)}.")
+        if blind.get("simulator") == "dem":
+            # the paired-design check (gap check --simulator dem) at the top, the surrogate's
+            # trials under "surrogate"
+            met = blind.get("design_targets_met")
+            n_met = sum(bool(v) for v in met.values()) if isinstance(met, dict) else None
+            check = (f" The diagnosis method was itself tested blind, on {blind.get('n_trials')} trials whose "
+                     f"observations are fresh DEM runs ({blind.get('resolution', '?')} resolution, noise: "
+                     f"{blind.get('noise_source', 'paired seed scatter')}) with a hidden effect: {scores(blind)}"
+                     + (f"; it met {n_met} of the {len(met)} targets of its design" if n_met is not None else "")
+                     + ".")
+            if isinstance(blind.get("surrogate"), dict):
+                sur = blind["surrogate"]
+                check += f" On {sur.get('n_trials')} surrogate trials: {scores(sur)}."
+        else:
+            check = (f" The diagnosis method was itself tested blind, on {blind.get('n_trials')} surrogate trials "
+                     f"with a hidden effect: {scores(blind)}.")
         if blind.get("dem"):
             check += (f" On {blind['dem'].get('n_trials')} trials whose observations are fresh DEM runs: "
                       f"{scores(blind['dem'])}.")

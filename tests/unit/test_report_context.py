@@ -173,8 +173,8 @@ def test_the_blind_check_is_summarised_in_the_gap_section_and_is_not_a_diagnosis
     paired = dict(dem, simulator="dem", resolution="tiny", noise_source="paired seed scatter",
                   design_targets_met={"a": True, "b": False, "c": True}, surrogate=blind)
     text = gap_block([("reference_tests_measured", {"best_effect": None, "shrink": {}})], paired)["text"]
-    assert ("on 20 trials whose observations are fresh DEM runs (tiny resolution, noise: paired seed "
-            "scatter) with a hidden effect: it named the right effect in 50% of the 4") in text
+    assert ("on 20 trials whose observations are fresh DEM runs (tiny resolution, noise: the model's own "
+            "scatter over packing seeds) with a hidden effect: it named the right effect in 50% of the 4") in text
     assert "it met 2 of the 3 targets of its design" in text
     assert "On 120 surrogate trials: it named the right effect in 82% of the 17" in text
 

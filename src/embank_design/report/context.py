@@ -213,9 +213,11 @@ def gap_block(docs: list[tuple[str, dict]], blind: dict | None = None) -> dict:
             # trials under "surrogate"
             met = blind.get("design_targets_met")
             n_met = sum(bool(v) for v in met.values()) if isinstance(met, dict) else None
+            noise = ("the model's own scatter over packing seeds"
+                     if "seed" in str(blind.get("noise_source", "seed")) else str(blind.get("noise_source")))
             check = (f" The diagnosis method was itself tested blind, on {blind.get('n_trials')} trials whose "
                      f"observations are fresh DEM runs ({blind.get('resolution', '?')} resolution, noise: "
-                     f"{blind.get('noise_source', 'paired seed scatter')}) with a hidden effect: {scores(blind)}"
+                     f"{noise}) with a hidden effect: {scores(blind)}"
                      + (f"; it met {n_met} of the {len(met)} targets of its design" if n_met is not None else "")
                      + ".")
             if isinstance(blind.get("surrogate"), dict):

@@ -5,7 +5,8 @@
 
 MEANO-1 by default: the seed's 1.17 m, 5000 kg cube (density 5000/1.17³ ≈ 3120 kg/m³) at
 31 m/s (2400 kJ) on layers 5–6 (impact height 3.0 m) of the 4.2 m Meano section; `--energy-kJ
-4200` with the same block gives the MEANO-2 / MEANO-U1 impacts (the speed from the energy).
+4200 --mass 9990` gives the MEANO-2 / MEANO-U1 impacts as the 2D validation runs them
+(calibration/validate.py: 9990 kg at 29 m/s, the Meano rock; the speed from the energy).
 Each run appends one JSON row (the outputs, the command's options, the 2D twin's outputs and the
 wall-time ratio when `--with-2d`) to --results, and writes its pictures to --out-dir.
 """
@@ -32,6 +33,7 @@ def main() -> int:
     p.add_argument("--unreinforced", action="store_true")
     p.add_argument("--impact-number", type=int, default=1)
     p.add_argument("--energy-kJ", type=float, default=None)
+    p.add_argument("--mass", type=float, default=None, help="block mass [kg] (default the Meano block's 5000)")
     p.add_argument("--max-time", type=float, default=3.0)
     p.add_argument("--full", action="store_true")
     p.add_argument("--with-2d", action="store_true")
@@ -40,8 +42,9 @@ def main() -> int:
     p.add_argument("--lever", action="append", default=[],
                    help="NAME=VALUE of runner3d.LEVERS (repeatable): a lever study")
     a = p.parse_args()
-    v = CAL_BLOCK.velocity_m_s if a.energy_kJ is None else math.sqrt(2e3 * a.energy_kJ / CAL_BLOCK.mass_kg)
-    block = BlockSpec(CAL_BLOCK.mass_kg, v, "cubic", CAL_BLOCK.density_kg_m3)
+    mass = CAL_BLOCK.mass_kg if a.mass is None else a.mass
+    v = CAL_BLOCK.velocity_m_s if a.energy_kJ is None else math.sqrt(2e3 * a.energy_kJ / mass)
+    block = BlockSpec(mass, v, "cubic", CAL_BLOCK.density_kg_m3)
     spec = EmbankmentSpec(GeometrySpec(4.2, 5.0, 67.0, 67.0, 7), reinforced=not a.unreinforced,
                           resolution="campaign")
     case = CaseSpec(spec, block, impact_height_m=3.0, seed=a.seed, impact_number=a.impact_number,

@@ -35,6 +35,7 @@ def main() -> int:
     p.add_argument("--energy-kJ", type=float, default=None)
     p.add_argument("--mass", type=float, default=None, help="block mass [kg] (default the Meano block's 5000)")
     p.add_argument("--max-time", type=float, default=3.0)
+    p.add_argument("--impact-height", type=float, default=3.0, help="block centre height [m]")
     p.add_argument("--full", action="store_true")
     p.add_argument("--with-2d", action="store_true")
     p.add_argument("--out-dir", default=None)
@@ -47,7 +48,7 @@ def main() -> int:
     block = BlockSpec(mass, v, "cubic", CAL_BLOCK.density_kg_m3)
     spec = EmbankmentSpec(GeometrySpec(4.2, 5.0, 67.0, 67.0, 7), reinforced=not a.unreinforced,
                           resolution="campaign")
-    case = CaseSpec(spec, block, impact_height_m=3.0, seed=a.seed, impact_number=a.impact_number,
+    case = CaseSpec(spec, block, impact_height_m=a.impact_height, seed=a.seed, impact_number=a.impact_number,
                     max_time_s=a.max_time)
     t0 = time.perf_counter()
     levers = {kv.split("=")[0]: float(kv.split("=")[1]) for kv in a.lever}

@@ -149,6 +149,8 @@ LEVERS = {
     "fill_mu_r": "fill rolling resistance [-] (the element fit's 0.1)",
     "cohesion_factor": "fill bonds' stiffness and so strength × this [-] (c ∝ it)",
     "contact_damping": "viscous damping ratio of every contact [-] (the build's 0.2)",
+    "geogrid_strength_factor": "geogrid strands' and anchors' failure strain and so strength × this "
+                               "[-] (the product's 50 kN/m at 11 %; stiffness unchanged)",
 }
 
 
@@ -166,6 +168,10 @@ def apply_levers(model, seg: Segment, levers: dict) -> None:
             soil = (seg.bond_role == ROLE_SOIL)
             model.bonds.kn[soil] *= v
             model.bonds.kt[soil] *= v
+            model._forces_valid = False
+        elif name == "geogrid_strength_factor":
+            grid = np.isin(seg.bond_role, (ROLE_GEOGRID, ROLE_ANCHOR))
+            model.bonds.eps_n[grid] *= v
             model._forces_valid = False
         elif name == "contact_damping":
             names = [m.name for m in model.materials.materials]

@@ -172,6 +172,22 @@ def _paired(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
     return float(np.mean(diff)), se
 
 
+def competing_effects(ranked: list[dict], row_loss: dict) -> list[str]:
+    """The best effect (ranked[0]) and those that also beat the baseline and cannot be told from
+    it: their paired held-out loss against the best's is within Z_SIG standard errors. Writes
+    `loss_vs_best` and `loss_vs_best_se` into each such entry. row_loss : name → per-row loss."""
+    best = ranked[0]["name"]
+    competing = [best]
+    for e in ranked[1:]:
+        if not e["beats_baseline"]:
+            continue
+        diff, se = _paired(row_loss[e["name"]], row_loss[best])
+        e["loss_vs_best"], e["loss_vs_best_se"] = diff, se
+        if diff < Z_SIG * se:
+            competing.append(e["name"])
+    return competing
+
+
 def bootstrap_ratio(before: np.ndarray, after: np.ndarray, rng: np.random.Generator,
                     n_boot: int = N_BOOT) -> list[float]:
     """90 % bootstrap interval of rms(after)/rms(before), resampling cases (paired)."""
@@ -322,14 +338,7 @@ def diagnose(obs_all: pd.DataFrame, sur: Surrogate, resimulate=None, seed: int =
                          "an effect outside the library (or a noise model too optimistic)")
         return result
     best = top["name"]
-    competing = [best]
-    for e in ranked[1:]:
-        if not e["beats_baseline"]:
-            continue
-        diff, se = _paired(cv[e["name"]]["row_loss"], cv[best]["row_loss"])
-        e["loss_vs_best"], e["loss_vs_best_se"] = diff, se
-        if diff < Z_SIG * se:
-            competing.append(e["name"])
+    competing = competing_effects(ranked, {k: v["row_loss"] for k, v in cv.items()})
     result["best_effect"] = best
     gains = output_gains(d, cv[best]["deltas"])
     result["column_gains"] = gains

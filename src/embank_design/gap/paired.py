@@ -76,10 +76,6 @@ def check_model(model: str) -> None:
     if model not in MODELS:
         raise SpecError(f"model={model!r} is not one of {', '.join(MODELS)}")
     if model == "3d":
-        try:
-            from embank_design.impact import runner3d  # noqa: F401, PLC0415
-        except ImportError as exc:
-            raise SpecError(f"model=3d: the 3D impact is not available ({exc}); use --model 2d") from None
         raise SpecError("model=3d: the 3D impact (impact/runner3d.py) runs no library effect yet "
                         "(DESIGN §10's hooks are 2D only), so no paired design can be run; use --model 2d")
 

@@ -36,8 +36,8 @@ import numpy as np
 import pandas as pd
 
 from embank_design.gap import effects as fx
-from embank_design.gap.diagnose import (LR_MIN, MIN_SKILL, N_BOOT, UNEXPLAINED_SPREAD, Z_BASELINE, Z_SIG,
-                                        _paired, bootstrap_ratio, folds, huber, rms)
+from embank_design.gap.diagnose import (LR_MIN, MIN_SKILL, N_BOOT, UNEXPLAINED_SPREAD, Z_BASELINE,
+                                        _paired, bootstrap_ratio, competing_effects, folds, huber, rms)
 from embank_design.gap.paired import CONTINUOUS, OUTCOME_CLASSES, PairedDesign
 from embank_design.gap.surrogate import transform
 
@@ -245,14 +245,7 @@ def diagnose_paired(obs_all: pd.DataFrame, design: PairedDesign, seed: int = 0, 
                          "are beyond the noise: an effect outside the library")
         return result
     best = top["name"]
-    competing = [best]
-    for e in ranked[1:]:
-        if not e["beats_baseline"]:
-            continue
-        diff, se = _paired(held[e["name"]]["loss"], held[best]["loss"])
-        e["loss_vs_best"], e["loss_vs_best_se"] = diff, se
-        if diff < Z_SIG * se:
-            competing.append(e["name"])
+    competing = competing_effects(ranked, {k: v["loss"] for k, v in held.items()})
     result["best_effect"] = best
     result["competing"] = competing
     result["ambiguous"] = len(competing) > 1

@@ -12,14 +12,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 import time
 
 from embank_design.config import EmbankmentSpec, GeometrySpec
 from embank_design.embankment.cache3d import get_segment
 from embank_design.embankment.materials3d import Fill3D, preset3d
+from embank_design.files import write_text_atomic
 
 
 def main() -> int:
@@ -47,10 +46,7 @@ def main() -> int:
     text = json.dumps(info, indent=1, default=float)
     print(text)
     if a.out:
-        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(a.out)), suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, a.out)
+        write_text_atomic(a.out, text)
     return 0
 
 

@@ -13,13 +13,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 
 import numpy as np
 
 from embank_design.config import BlockSpec, CaseSpec, EmbankmentSpec, GeometrySpec
+from embank_design.files import write_text_atomic
 from embank_design.impact.runner3d import run_impact3d
 
 OUTPUTS = ("uphill_penetration_m", "downhill_displacement_m", "downhill_displacement_width_m",
@@ -65,10 +64,7 @@ def main() -> int:
     result = {"half_length_m": a.half_length, "rows": rows, "comparison": compare(rows)}
     text = json.dumps(result, indent=1, default=float)
     print(text)
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(a.out)), suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, a.out)
+    write_text_atomic(a.out, text)
     return 0
 
 

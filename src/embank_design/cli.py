@@ -154,6 +154,14 @@ def parse_effects(values: list[str]) -> tuple:
     return tuple(out)
 
 
+def parse_seeds(seeds: str, hint: str = "") -> tuple[int, ...]:
+    """Packing seeds from "0,1,2"; exits 2 naming the option when a part is not an integer."""
+    try:
+        return tuple(int(x) for x in seeds.split(","))
+    except ValueError:
+        fail(f"seeds={seeds!r} is not a comma-separated list of integers{hint}")
+
+
 def build_case(mass, velocity, energy, shape, impact_height, height, base_width, face_angle,
                unreinforced, resolution, effects, seed, max_time, impact_number=1, slice_model="B",
                slice_parameter=None, block_density=2650.0):
@@ -236,8 +244,6 @@ def simulate_command(
     The first run compiles the solver (about a minute) and builds the embankment (1-2 minutes at
     campaign resolution in 2D, longer in 3D); both are cached, so later runs of the same section
     skip the build."""
-    import json
-
     if model not in ("2d", "3d"):
         fail(f"model={model!r} is not valid: choose 2d or 3d")
     if model == "2d" and half_length is not None:
@@ -388,10 +394,7 @@ def calibrate_command(
 
     if resolution not in RESOLUTIONS:
         fail(f"resolution={resolution!r} is not one of {', '.join(RESOLUTIONS)}")
-    try:
-        seed_list = tuple(int(x) for x in seeds.split(","))
-    except ValueError:
-        fail(f"seeds={seeds!r} is not a comma-separated list of integers")
+    seed_list = parse_seeds(seeds)
     models = tuple(m.strip() for m in slice_models.split(",") if m.strip())
     for m in models:
         if m not in SLICE_MODELS:
@@ -556,12 +559,9 @@ def validate3d_command(resolution: str, seeds: str, half_length: float | None, o
 
     if resolution not in PRESETS_3D:
         fail(f"resolution={resolution!r} is not one of {', '.join(PRESETS_3D)} (3D presets)")
-    try:
-        seed_list = tuple(int(x) for x in seeds.split(",") if x.strip())
-    except ValueError:
-        fail(f"seeds={seeds!r}: give packing seeds as integers, comma-separated")
-    if not seed_list or min(seed_list) < 0:
-        fail(f"seeds={seeds!r}: give at least one seed >= 0")
+    seed_list = parse_seeds(seeds)
+    if min(seed_list) < 0:
+        fail(f"seeds={seeds!r}: seeds must be >= 0")
     if half_length is not None and not 0.5 <= half_length <= 20.0:
         fail(f"half_length={half_length:g} m is outside the valid range [0.5, 20] m")
     err = Console(stderr=True)
@@ -933,10 +933,7 @@ def gap_diagnose_command(
         fail(f"model={model!r} is not one of 2d, 3d")
     if resolution not in RESOLUTIONS:
         fail(f"resolution={resolution!r} is not one of {', '.join(RESOLUTIONS)}")
-    try:
-        seed_list = tuple(int(v) for v in seeds.split(","))
-    except ValueError:
-        fail(f"seeds={seeds!r} is not a comma-separated list of integers (at least 3, e.g. 0,1,2)")
+    seed_list = parse_seeds(seeds, " (at least 3, e.g. 0,1,2)")
     if len(set(seed_list)) < 3 or min(seed_list) < 0:
         fail(f"seeds={seeds!r}: the paired design needs at least 3 distinct packing seeds >= 0")
     if not 0 <= resim <= 50:

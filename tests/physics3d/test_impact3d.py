@@ -16,7 +16,7 @@ from embank_design.impact import metrics3d as m3
 from embank_design.impact.runner import ENDED_BY
 from embank_design.impact.schema import OUTPUT_KEYS
 
-from .conftest import TINY_HALF_LENGTH_M, TINY_SPEC
+from .conftest import TINY_HALF_LENGTH_M, TINY_SPEC, cache_dir_set
 
 CASE = CaseSpec(TINY_SPEC, BlockSpec(300.0, 8.0, "cubic", 2650.0), impact_height_m=0.9,
                 max_time_s=1.0)
@@ -24,19 +24,10 @@ CASE = CaseSpec(TINY_SPEC, BlockSpec(300.0, 8.0, "cubic", 2650.0), impact_height
 
 @pytest.fixture(scope="module")
 def run(tiny_cache):
-    import os
-
     from embank_design.impact.runner3d import run_impact3d
 
-    old = os.environ.get("EMBANK_CACHE_DIR")
-    os.environ["EMBANK_CACHE_DIR"] = str(tiny_cache)
-    try:
+    with cache_dir_set(tiny_cache):
         return run_impact3d(CASE, half_length_m=TINY_HALF_LENGTH_M, pictures=True)
-    finally:
-        if old is None:
-            os.environ.pop("EMBANK_CACHE_DIR", None)
-        else:
-            os.environ["EMBANK_CACHE_DIR"] = old
 
 
 def test_every_output_key_and_the_3d_ones(run):

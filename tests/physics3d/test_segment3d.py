@@ -5,7 +5,6 @@ the fill kept on its side of every geogrid, the symmetry plane, the packing's nu
 at-rest test as measured. The fill (materials3d.Fill3D) is provisional, not calibrated."""
 
 import math
-import os
 
 import numpy as np
 import pytest
@@ -15,6 +14,8 @@ from embank_design.dem3d import state as st
 from embank_design.embankment.materials3d import Fill3D, preset3d
 from embank_design.embankment.segment3d import (DOWNHILL, ROLE_ANCHOR, ROLE_FACING, UPHILL,
                                                 _Section, build_segment)
+
+from .conftest import cache_dir_set
 
 RES = preset3d("tiny")
 SPEC = EmbankmentSpec(GeometrySpec(1.2, 2.0, 67.0, 67.0, 2), resolution="tiny")
@@ -26,15 +27,8 @@ def seg(tiny_cache):
     # the session's tiny segment (conftest.py): built once, shared with the impact's tests
     from embank_design.embankment.cache3d import get_segment
 
-    old = os.environ.get("EMBANK_CACHE_DIR")
-    os.environ["EMBANK_CACHE_DIR"] = str(tiny_cache)
-    try:
+    with cache_dir_set(tiny_cache):
         return get_segment(SPEC, 0, Fill3D(), RES, HALF_LENGTH_M)
-    finally:
-        if old is None:
-            os.environ.pop("EMBANK_CACHE_DIR", None)
-        else:
-            os.environ["EMBANK_CACHE_DIR"] = old
 
 
 @pytest.fixture(scope="module")

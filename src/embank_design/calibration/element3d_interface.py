@@ -162,9 +162,9 @@ def write_interface(results: list[dict], out_dir) -> list:
     curve CSV per seed and stress in out_dir (data/calibration/element3d/); files written whole
     (temporary file, then renamed)."""
     import json  # noqa: PLC0415
-    import os  # noqa: PLC0415
-    import tempfile  # noqa: PLC0415
     from pathlib import Path  # noqa: PLC0415
+
+    from embank_design.files import write_text_atomic  # noqa: PLC0415
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -186,9 +186,4 @@ def write_interface(results: list[dict], out_dir) -> list:
            "seeds": [{k: r[k] for k in ("seed", "apparent_friction", "mean", "friction_slope",
                                          "adhesion_kPa", "residual_sigma_n_kPa", "residual_tau_kPa")}
                      for r in results]}
-    p = out / "interface3d.json"
-    fd, tmp = tempfile.mkstemp(dir=out, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(json.dumps(doc, indent=1, default=float) + "\n")
-    os.replace(tmp, p)
-    return paths + [p]
+    return paths + [write_text_atomic(out / "interface3d.json", json.dumps(doc, indent=1, default=float) + "\n")]

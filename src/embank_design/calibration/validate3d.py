@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +31,7 @@ from embank_design.calibration.calibrate import CAL_BLOCK
 from embank_design.calibration.validate import (CLOSURE_LIMIT, DURATION_RANGE_S, evaluate,
                                                 plan as plan_2d)
 from embank_design.config import BlockSpec, CaseSpec, EmbankmentSpec, spec_hash
+from embank_design.files import write_text_atomic
 
 MEANO1_FOOTPRINT_M = (0.45, 0.75)     # issue #24 item 5: the field's 0.6 m
 MEANO1_BULGING_M = (0.085, 0.26)      # the field's 0.17 m
@@ -209,11 +209,6 @@ def validate3d(data_dir: Path, resolution: str = "campaign", seeds=DEFAULT_SEEDS
 
 def write_report(report: dict, data_dir: Path) -> Path:
     """data/validation/3d/latest.json, atomically."""
-    out = Path(data_dir) / "validation" / "3d" / "latest.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(json.dumps(report, indent=1, default=float) + "\n")
-    os.replace(tmp, out)
-    return out
+    return write_text_atomic(Path(data_dir) / "validation" / "3d" / "latest.json",
+                             json.dumps(report, indent=1, default=float) + "\n")
 

@@ -24,7 +24,7 @@ ruptured layer : a geogrid is ruptured where its strands across the section (alo
     that carry the block's push to the facing) are broken over a width along z at least one
     block size, in one column of strands (a tear through the net, not a few strands here and
     there); in the half model the width is twice the half net's.
-collapsed : as metrics.is_collapsed, with these measures.
+collapsed : metrics.is_collapsed (the 2D rule), with these measures.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ import numpy as np
 
 from embank_design.config import CaseSpec
 from embank_design.dem3d import state as st
-from embank_design.impact.metrics import FootprintDepth, is_collapsed, surface_profile  # noqa: F401 (is_collapsed: the 2D rule, used as is)
+from embank_design.impact.metrics import FootprintDepth, surface_profile
 
 SECTION_STRIP = 2.0      # the section z = 0 is the strip z < this × r_max [-]
 MAP_BIN_M = 0.2          # bins of the crater and downhill maps [m]

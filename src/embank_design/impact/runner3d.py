@@ -39,7 +39,7 @@ from embank_design.embankment.segment3d import (CONTACT_DAMPING, DOWNHILL, ROLE_
                                                 ROLE_FACING, ROLE_GEOGRID, ROLE_SOIL, Segment,
                                                 _Section)
 from embank_design.impact import metrics3d as m3
-from embank_design.impact.metrics import COLLAPSE_RUPTURED_LAYERS, impact_force
+from embank_design.impact.metrics import COLLAPSE_RUPTURED_LAYERS, impact_force, is_collapsed
 from embank_design.impact.provenance import model_hash_3d
 from embank_design.impact.runner import (MIN_TIME_S, RECORD_COARSE_S, RECORD_FINE_S,
                                          RECORD_FINE_UNTIL_S, REST_FRACTION)
@@ -178,6 +178,22 @@ def apply_levers(model, seg: Segment, levers: dict) -> None:
             for a in names:
                 for b in names:
                     model.set_pair(a, b, beta_n=v, beta_t=v)
+
+
+def _energy_split(e: dict, e0: dict) -> dict:
+    """The impact's energy split [J] from the ledger `e` against its state `e0` at release:
+    kinetic (as is), friction (sliding, contact release, rolling), damping (viscous, local,
+    the block's), bond breakage, elastic and gravity (changes)."""
+    def change(*names):          # in the order the sums were written before: the same numbers
+        v = sum(e[n] for n in names)
+        for n in names:
+            v -= e0[n]
+        return v
+    return {"kinetic": e["kinetic"],
+            "friction": change("friction", "contact_release", "rolling"),
+            "damping": change("viscous_damping", "local_damping", "viscous_damping_body"),
+            "bond_breakage": change("bond_breakage"), "elastic": change("elastic"),
+            "gravity": change("gravity_potential")}
 
 
 def _remove_bodies(model) -> None:
@@ -320,14 +336,7 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
 
     def energy_split(m) -> dict:
         e = m.energy()
-        for k, v in (("kinetic", e["kinetic"]),
-                     ("friction", e["friction"] + e["contact_release"] + e["rolling"]
-                      - e0["friction"] - e0["contact_release"] - e0["rolling"]),
-                     ("damping", e["viscous_damping"] + e["local_damping"] + e["viscous_damping_body"]
-                      - e0["viscous_damping"] - e0["local_damping"] - e0["viscous_damping_body"]),
-                     ("bond_breakage", e["bond_breakage"] - e0["bond_breakage"]),
-                     ("elastic", e["elastic"] - e0["elastic"]),
-                     ("gravity", e["gravity_potential"] - e0["gravity_potential"])):
+        for k, v in _energy_split(e, e0).items():
             hist[k].append((hist["t"][-1], v / e_in))
         return e
 
@@ -394,10 +403,7 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
     depth = np.asarray(hist["depth"])
     sel = t <= t_end_pen + 1e-12
     peak_depth = float(max(depth[sel].max(), 0.0)) if sel.any() else 0.0
-    d_fr = (e["friction"] + e["contact_release"] + e["rolling"]
-            - e0["friction"] - e0["contact_release"] - e0["rolling"])
-    d_dmp = (e["viscous_damping"] + e["local_damping"] + e["viscous_damping_body"]
-             - e0["viscous_damping"] - e0["local_damping"] - e0["viscous_damping_body"])
+    split = _energy_split(e, e0)
     out = {
         "model": "3d",
         "uphill_penetration_m": pen,
@@ -411,16 +417,11 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
         "block_stopped": bool(stopped),
         "settled": bool(settled),
         "ended_by": ended_by[0],
-        "collapsed": bool(m3.is_collapsed(stopped, sp, pen, down["downhill_displacement_m"], n_torn)),
+        "collapsed": bool(is_collapsed(stopped, sp, pen, down["downhill_displacement_m"], n_torn)),
         "max_impact_force_N_per_m": None,
         "impact_force_kN": scale * f_peak / 1e3,
         "impact_duration_s": duration,
-        "energy_friction": d_fr / e_in,
-        "energy_damping": d_dmp / e_in,
-        "energy_bond_breakage": (e["bond_breakage"] - e0["bond_breakage"]) / e_in,
-        "energy_elastic": (e["elastic"] - e0["elastic"]) / e_in,
-        "energy_kinetic": e["kinetic"] / e_in,
-        "energy_gravity": (e["gravity_potential"] - e0["gravity_potential"]) / e_in,
+        **{f"energy_{k}": v / e_in for k, v in split.items()},
         "energy_side_shear": 0.0,
         "energy_balance_error": abs(e["total"] - e0["total"]) / e_in,
         "impact_time_s": float(t[-1]) if len(t) else 0.0,

@@ -178,3 +178,90 @@ def test_check_dem_on_the_paired_design(paired_dir):
     cell = next(iter(next(iter(row.values())).values()))
     assert cell["paired_noise_log"] > 0 and cell["surrogate_noise_log"] > 0
     assert "paired seed scatter vs surrogate noise" in res.output and "DESIGN §10 scores" in res.output
+
+
+def test_a_killed_campaign_resolution_check_resumes_from_its_rows(tmp_path):
+    """`gap check --simulator dem --resolution campaign` killed (SIGKILL) in the middle of the paired
+    design, then run again: the rerun says how many runs it found, runs only the others, and the
+    design ends with one row per case (the rows kept as they finish, keyed by spec and model hash)."""
+    import os
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    import pandas as pd
+
+    from embank_design.gap.paired import CASE_FUNCTION_ENV
+
+    root = Path(__file__).resolve().parents[2]
+    (tmp_path / "campaigns").mkdir()
+    syn.campaign_table(force=True).to_csv(tmp_path / "campaigns" / "effects.csv", index=False)
+    log = tmp_path / "calls.log"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]),
+               **{CASE_FUNCTION_ENV: "tests.unit.gap_synthetic:slow_paired_case", syn.CALL_LOG_ENV: str(log),
+                  syn.SLEEP_ENV: "0.02"})
+    cmd = [sys.executable, "-m", "embank_design.cli", "gap", "check", "--simulator", "dem", "--trials", "2",
+           "--resolution", "campaign", "--workers", "1", "--data-dir", str(tmp_path),
+           "--out", str(tmp_path / "check.json")]
+    design_csv = tmp_path / "gap" / "runs" / "campaigns" / "gap_paired_campaign.csv"
+
+    def stored() -> int:
+        try:
+            return len(pd.read_csv(design_csv)) if design_csv.is_file() else 0
+        except pd.errors.EmptyDataError:
+            return 0
+
+    first = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    while stored() < 30 and first.poll() is None and time.monotonic() - t0 < 300:
+        time.sleep(0.05)
+    first.kill()
+    first.wait()
+    time.sleep(1.5)                     # the worker dies with its parent (executors._exit_with_parent)
+    kept = pd.read_csv(design_csv)
+    n_kept = len(kept)
+    assert 30 <= n_kept < 270, f"the first run was not killed in the design ({n_kept} rows)"
+    assert kept["spec_hash"].is_unique
+    calls_before = len(log.read_text().splitlines())
+    assert not (tmp_path / "check.json").exists()
+
+    second = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    assert second.returncode == 0, second.stderr
+    assert (f"paired DEM design (2d, resolution campaign, seeds 0,1,2): 270 runs, {n_kept} already in "
+            f"gap_paired_campaign, {270 - n_kept} to run") in second.stderr
+    design = pd.read_csv(design_csv)
+    assert len(design) == 270 and design["spec_hash"].is_unique
+    rerun = log.read_text().splitlines()[calls_before:]
+    rerun_design = [h for h in rerun if h in set(design["spec_hash"])]
+    assert len(rerun_design) == 270 - n_kept                     # each missing case once ...
+    assert not set(rerun_design) & set(kept["spec_hash"])        # ... and no kept one again
+    assert json.loads((tmp_path / "check.json").read_text())["design_runs_run_now"] == 270 - n_kept
+
+
+def test_the_detectability_table_reads_the_designs_rows(paired_dir):
+    """`python -m embank_design.gap.detectability`: the paired design's rows at pool conditions
+    (run with --run, or refused without it while missing) give the seed scatter and the shift /
+    noise per effect at the top of its prior, the surrogate's noise beside it."""
+    import pandas as pd
+
+    from embank_design.gap import detectability as det
+    from embank_design.gap.paired import DESIGN_STRENGTHS
+
+    out = paired_dir / "det.json"
+    args = ["--resolution", "campaign", "--compare", "", "--rows", "0", "--data-dir", str(paired_dir), "--out", str(out)]
+    assert det.main(args) == 2 and not out.exists()          # the runs are not stored yet
+    assert det.main(args + ["--run"]) == 0
+    assert len(pd.read_csv(paired_dir / "gap" / "runs" / "campaigns" / "gap_paired_campaign.csv")) == 45
+    t = json.loads(out.read_text())
+    assert t["pool_rows"] == [0] and t["conditions"][0]["test_id"] == "P0-0"
+    sc = t["conditions"][0]["seed_scatter_log"]["campaign"]
+    assert sc["pooled_sd"]["uphill_penetration_m"] > 0 and len(sc["baseline_outcomes"]) == 3
+    assert {r["effect"] for r in t["table"]} == set(DESIGN_STRENGTHS)
+    for r in t["table"]:
+        c = r["campaign"]
+        if c["output"] is not None:
+            assert c["shift_over_paired_noise"] == pytest.approx(abs(c["shift_log"]) / c["paired_noise_log"])
+            if c["surrogate_noise_log"] is not None:      # the synthetic surrogate fits two outputs
+                assert c["shift_over_surrogate_noise"] == pytest.approx(abs(c["shift_log"]) / c["surrogate_noise_log"])
+    assert det.main(args) == 0                               # stored now: nothing to run

@@ -180,3 +180,24 @@ def paired_case(case) -> dict:
     for k in ("energy_friction", "energy_damping", "energy_bond_breakage", "energy_side_shear", "energy_elastic"):
         out[k] = 0.25 * e
     return out
+
+
+CALL_LOG_ENV = "EMBANK_TEST_CALL_LOG"      # a file each call of slow_paired_case appends its spec hash to
+SLEEP_ENV = "EMBANK_TEST_CASE_SLEEP"       # seconds each call of slow_paired_case waits
+
+
+def slow_paired_case(case) -> dict:
+    """paired_case, taking $EMBANK_TEST_CASE_SLEEP seconds and logging each call's spec hash to
+    $EMBANK_TEST_CALL_LOG: a stand-in for a DEM run slow enough to be killed in the middle of a
+    design, that tells which cases a resumed run ran again."""
+    import os
+    import time
+
+    from embank_design.config import spec_hash
+
+    time.sleep(float(os.environ.get(SLEEP_ENV, "0.02")))
+    log = os.environ.get(CALL_LOG_ENV)
+    if log:
+        with open(log, "a") as f:
+            f.write(spec_hash(case) + "\n")
+    return paired_case(case)

@@ -42,6 +42,8 @@ def main() -> int:
     p.add_argument("--results", default="bench/results/meano3d.jsonl")
     p.add_argument("--lever", action="append", default=[],
                    help="NAME=VALUE of runner3d.LEVERS (repeatable): a lever study")
+    p.add_argument("--budget", action="store_true",
+                   help="sample the momentum and energy budget by region (impact/budget3d.py)")
     a = p.parse_args()
     mass = CAL_BLOCK.mass_kg if a.mass is None else a.mass
     v = CAL_BLOCK.velocity_m_s if a.energy_kJ is None else math.sqrt(2e3 * a.energy_kJ / mass)
@@ -52,7 +54,7 @@ def main() -> int:
                     max_time_s=a.max_time)
     t0 = time.perf_counter()
     levers = {kv.split("=")[0]: float(kv.split("=")[1]) for kv in a.lever}
-    run = run_impact3d(case, half_length_m=a.half_length, full=a.full, pictures=bool(a.out_dir), levers=levers,
+    run = run_impact3d(case, half_length_m=a.half_length, full=a.full, pictures=bool(a.out_dir), levers=levers, budget=a.budget,
                        progress=lambda f, text: print(f"{time.perf_counter() - t0:7.1f} s  {text}",
                                                       flush=True) if int(f * 1000) % 50 == 0 else None)
     row = {"options": vars(a), "energy_kJ": block.energy_J / 1e3, "outputs": run.outputs}
@@ -73,6 +75,11 @@ def main() -> int:
     if a.out_dir:
         for path in write_pictures3d(run, a.out_dir):
             print("wrote", path)
+        if a.budget:
+            from embank_design.impact.budget3d import budget_picture  # noqa: PLC0415
+
+            print("wrote", budget_picture(run.history["budget"], o["momentum_budget"],
+                                          os.path.join(a.out_dir, "momentum_budget.png")))
     os.makedirs(os.path.dirname(os.path.abspath(a.results)), exist_ok=True)
     with open(a.results, "a") as f:
         f.write(json.dumps(row, default=float) + "\n")

@@ -27,7 +27,7 @@ def run(tiny_cache):
     from embank_design.impact.runner3d import run_impact3d
 
     with cache_dir_set(tiny_cache):
-        return run_impact3d(CASE, half_length_m=TINY_HALF_LENGTH_M, pictures=True)
+        return run_impact3d(CASE, half_length_m=TINY_HALF_LENGTH_M, pictures=True, budget=True)
 
 
 def test_every_output_key_and_the_3d_ones(run):
@@ -62,6 +62,22 @@ def test_the_low_energy_impact_is_held_and_measured(run):
     assert 0.0 < out["downhill_displacement_width_m"] <= 2.0 * TINY_HALF_LENGTH_M + 1e-9
     assert 0.0 < out["impact_duration_s"] < out["impact_time_s"]
     assert out["impact_force_kN"] > 0.0
+
+
+def test_a_held_impact_leaves_the_blocks_momentum_in_the_ground(run):
+    # the momentum budget (impact/budget3d.py): the block is stopped and the section at rest,
+    # so the ground (the foundation's fixed spheres) holds what the block brought; what still
+    # moves is the settled state's residual oscillation (kinetic < 0.5 % of the input); the
+    # block ends 'clear', rebounding slowly (measured: ground 1.085, block −0.056, above
+    # −0.020, below −0.009 of P0 at 0.8 s)
+    b = run.outputs["momentum_budget"]
+    end = b["momentum_share_at_s"][max(b["momentum_share_at_s"], key=float)]
+    assert 0.9 < end["ground"] < 1.2
+    assert abs(end["above"]) < 0.1 and abs(end["below"]) < 0.1
+    assert b["y_interface_m"] == pytest.approx(0.6)        # the lower edge at 0.66 m: layer 2
+    assert b["mass_above_kg"] > 0.0 and b["mass_below_kg"] > 0.0
+    # nothing but the ground takes x-momentum: the walls are frictionless
+    assert b["wall_fx_max_kN"] == pytest.approx(0.0, abs=1e-9)
 
 
 def test_the_ledger_closes(run):

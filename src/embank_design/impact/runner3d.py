@@ -38,6 +38,7 @@ from embank_design.embankment.materials3d import Fill3D, preset3d
 from embank_design.embankment.segment3d import (CONTACT_DAMPING, DOWNHILL, ROLE_ANCHOR,
                                                 ROLE_FACING, ROLE_GEOGRID, ROLE_SOIL, Segment,
                                                 _Section)
+from embank_design.impact import budget3d
 from embank_design.impact import metrics3d as m3
 from embank_design.impact.metrics import COLLAPSE_RUPTURED_LAYERS, impact_force, is_collapsed
 from embank_design.impact.provenance import model_hash_3d
@@ -249,11 +250,13 @@ def _torn_layers(seg: Segment, newly: np.ndarray, full: bool, block_size_m: floa
 def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
                  fill: Fill3D | None = None, full: bool = False, progress=None,
                  pictures: bool = False, segment: Segment | None = None,
-                 levers: dict | None = None) -> Impact3D:
+                 levers: dict | None = None, budget: bool = False) -> Impact3D:
     """Simulate `case` on the 3D segment. `progress(fraction, text)` is called as the run goes;
     `pictures` keeps the footprint depth at every record and the energy split at every record.
     `segment` : a built segment to use (else the cached one for the case)
-    levers : {name: value} of LEVERS, a lever study on the built segment (in the model hash)"""
+    levers : {name: value} of LEVERS, a lever study on the built segment (in the model hash)
+    budget : sample the regional momentum and energy budget (impact/budget3d.py) into
+        `outputs['momentum_budget']` and `history['budget']`"""
     t_wall = time.perf_counter()
     if case.effects:
         raise ValueError(f"effects={case.effects!r}: the effect library (DESIGN §10) is not "
@@ -306,6 +309,10 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
     B = model.bodies
     radius = float(B.hx[b]) if B.shape[b] == st.BODY_SPHERE else 0.0
     footprint = m3.SectionFootprint(case, before, z_c, res.r_max_m) if pictures else None
+    ledger = None
+    if budget:
+        y_i = budget3d.interface_below(case.impact_height_m, case.block.size_m, g.height_m / g.n_layers)
+        ledger = budget3d.MomentumBudget(model, b, material, y_i, seg.bond_role, half_length_m, z_c, full)
     hist = {k: [] for k in ("t", "bx", "by", "bz", "bvx", "bvy", "bvz", "depth", "face_disp",
                             "footprint", "kinetic", "friction", "damping", "bond_breakage",
                             "elastic", "gravity")}
@@ -316,6 +323,8 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
     def record(m) -> None:
         B = m.bodies
         hist["t"].append(m.time_s - t_start)
+        if ledger is not None:
+            ledger.sample(m, m.time_s - t_start)
         for k, a in (("bx", B.x), ("by", B.y), ("bz", B.z), ("bvx", B.vx), ("bvy", B.vy),
                      ("bvz", B.vz)):
             hist[k].append(float(a[b]))
@@ -457,6 +466,9 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
     history["first_contact_s"] = t_end_pen - duration
     history["penetration_end_s"] = t_end_pen
     history["force_scale"] = scale
+    if ledger is not None:
+        out["momentum_budget"] = ledger.summary(e_in)
+        history["budget"] = ledger.histories()
     return Impact3D(case, seg, out, before, after, history,
                     {"crater": cmap, "downhill": dmap, "z_c": z_c, "full": full},
                     broken_xyz, role[bb].copy())

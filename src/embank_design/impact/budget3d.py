@@ -5,8 +5,8 @@ section took the block's momentum, how fast it passed it on to the ground, and h
 resistance the plane under the impact zone gave against what stopping it in the field needs.
 
 Regions are fixed by each sphere's place before the impact: `above` is the material (fill and
-nets) above the layer interface at or under the block's lower edge (y_i, a geogrid in the
-reinforced section), `below` is the free material under it; the foundation's fixed spheres are
+nets) above the plane y_i under the block's lower edge (the runner takes the built geogrid net
+highest under it, else the nominal layer interface), `below` is the free material under it; the foundation's fixed spheres are
 the ground. Along x nothing else acts on the material and the block: gravity is vertical and the
 symmetry plane and the far wall are frictionless (their x reaction is recorded as a check), so
 
@@ -40,7 +40,7 @@ ROLE_NAMES = ("soil", "geogrid", "facing", "anchor")
 
 
 def interface_below(impact_height_m: float, block_size_m: float, layer_m: float) -> float:
-    """Height of the layer interface at or under the block's lower edge [m]."""
+    """Height of the nominal layer interface at or under the block's lower edge [m]."""
     lower = impact_height_m - 0.5 * block_size_m
     return layer_m * math.floor(lower / layer_m + 1e-9)
 

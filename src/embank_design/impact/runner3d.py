@@ -227,6 +227,21 @@ def _earlier_impact(model, case: CaseSpec, sec: _Section, z_c: float, full: bool
     return {"earlier_impact_time_s": t_run}
 
 
+def _interface_under_block(seg: Segment, case: CaseSpec) -> float:
+    """Height of the plane under the block for the momentum budget [m]: the built geogrid net
+    highest under the block's lower edge (its nodes' mean height: the lifts compact to a little
+    under their nominal 0.6 m), else the nominal layer interface (unreinforced)."""
+    g = case.embankment.geometry
+    lower = case.impact_height_m - 0.5 * case.block.size_m
+    y = seg.model.s.y
+    heights = [float(y[seg.net == k].mean()) for k, net in enumerate(seg.nets)
+               if net["kind"] == "geogrid" and np.any(seg.net == k)]
+    under = [h for h in heights if h <= lower]
+    if under:
+        return max(under)
+    return budget3d.interface_below(case.impact_height_m, case.block.size_m, g.height_m / g.n_layers)
+
+
 def _torn_layers(seg: Segment, newly: np.ndarray, full: bool, block_size_m: float) -> int:
     """Geogrid layers torn over a width of one block size (metrics3d: ruptured layer)."""
     b = seg.model.bonds
@@ -311,7 +326,7 @@ def run_impact3d(case: CaseSpec, half_length_m: float = DEFAULT_HALF_LENGTH_M,
     footprint = m3.SectionFootprint(case, before, z_c, res.r_max_m) if pictures else None
     ledger = None
     if budget:
-        y_i = budget3d.interface_below(case.impact_height_m, case.block.size_m, g.height_m / g.n_layers)
+        y_i = _interface_under_block(seg, case)
         ledger = budget3d.MomentumBudget(model, b, material, y_i, seg.bond_role, half_length_m, z_c, full)
     hist = {k: [] for k in ("t", "bx", "by", "bz", "bvx", "bvy", "bvz", "depth", "face_disp",
                             "footprint", "kinetic", "friction", "damping", "bond_breakage",

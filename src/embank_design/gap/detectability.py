@@ -6,13 +6,15 @@ From the paired design's own rows (campaign `gap_paired_<resolution>` under data
 blind check's runs: nothing is run twice), for each pool row asked for whose 45 runs are all
 stored:
 
-- the seed scatter of log y of each observed output: the baseline's three seeds (sample sd) and
-  the design's pooled scatter (gap/paired.py: median within-cell variance over the row's cells),
+- the seed scatter of log y of each observed output: the baseline's three seeds (sample sd), every
+  cell's (`cells`: each effect and strength, with the seeds' outcomes) and the design's pooled scatter (gap/paired.py: median within-cell variance over the row's cells),
   the noise the diagnosis uses (times sqrt(1 + 1/k));
 - per library effect at the designed strengths (the top of each side of its prior), the most-moved
   observed output: paired shift of log y, over the paired noise (seed scatter with the nominal 20 %
   measurement scatter, as `check.detectability_paired`) and over the surrogate's noise (its
-  cross-validated error with the same 20 %), beside the same numbers at the other resolution.
+  cross-validated error with the same 20 %), beside the same numbers at the other resolution; and
+  the shift's own standard error (a 3-seed paired mean: `shift_se_log` from the per-seed
+  differences, `shift_se_from_pooled_scatter_log` = pooled sd x sqrt(2/k)).
 
     python -m embank_design.gap.detectability --resolution campaign --compare tiny --rows 0,5 \
         --out data/gap/detectability_campaign.json
@@ -30,7 +32,7 @@ import sys
 import numpy as np
 
 from embank_design.gap.check import DETECTABLE_SHIFT, _noise, detectability_paired, pool_observations
-from embank_design.gap.paired import assemble, outcome_of, plan_design, run_design
+from embank_design.gap.paired import AFTER_COLLAPSE, assemble, outcome_of, plan_design, run_design
 from embank_design.gap.surrogate import load_surrogate, transform
 from embank_design.gap.truth import OBSERVED_COLUMNS
 
@@ -50,22 +52,47 @@ def design_at(resolution: str, rows: list[int], data_dir=None, run: bool = False
     return pool, plan, runs, assemble(pool, plan, runs)
 
 
-def baseline_scatter(plan, runs) -> dict:
-    """Per design row and observed output: sample sd of log y over the baseline's seeds (runs that
-    did not collapse), and the baseline's outcomes."""
+def seed_logs(plan, runs) -> dict:
+    """{(row, cell key, seed): {output: log y}}; a collapsed run's displacements left out (measured
+    after the collapse), as in gap/paired.assemble."""
     out = {}
     for c, r in zip(plan.cells, runs):
-        if c.effect is not None:
-            continue
-        d = out.setdefault(c.row, {"outcomes": [], "log": {k: [] for k in OBSERVED_COLUMNS}})
+        key = "baseline" if c.effect is None else f"{c.effect}={c.strength:g}"
+        out[(c.row, key, c.seed)] = {k: float(transform(k, float(r[k]))) for k in OBSERVED_COLUMNS
+                                     if _kept(r, k)}
+    return out
+
+
+def _kept(r: dict, k: str) -> bool:
+    v = r.get(k)
+    return (v is not None and math.isfinite(float(v))
+            and not (outcome_of(r) == "collapsed" and k in AFTER_COLLAPSE))
+
+
+def paired_se(logs: dict, row: int, key: str, output: str, seeds) -> tuple[float | None, int]:
+    """Standard error of the paired shift of `output` at cell `key` of `row` from the per-seed
+    differences (effect - baseline on the same seed, both standing), and their number."""
+    d = [logs[(row, key, s)][output] - logs[(row, "baseline", s)][output] for s in seeds
+         if (row, key, s) in logs and (row, "baseline", s) in logs
+         and output in logs[(row, key, s)] and output in logs[(row, "baseline", s)]]
+    return (float(np.std(d, ddof=1) / math.sqrt(len(d))) if len(d) >= 2 else None), len(d)
+
+
+def cell_scatter(plan, runs) -> dict:
+    """Per design row: for every cell (baseline, effect at a strength) the outcomes over the seeds
+    and, per observed output, the sample sd of log y over the seeds (a collapsed run's displacements
+    left out; None with fewer than two values). The pooled scatter of gap/paired.py is a median over these."""
+    out = {}
+    for c, r in zip(plan.cells, runs):
+        key = "baseline" if c.effect is None else f"{c.effect}={c.strength:g}"
+        d = out.setdefault(c.row, {}).setdefault(key, {"outcomes": [], "log": {k: [] for k in OBSERVED_COLUMNS}})
         d["outcomes"].append(outcome_of(r))
         for k in OBSERVED_COLUMNS:
-            v = r.get(k)
-            if outcome_of(r) != "collapsed" and v is not None and math.isfinite(float(v)):
-                d["log"][k].append(float(transform(k, float(v))))
-    return {i: {"outcomes": d["outcomes"],
-                "sd_log": {k: (float(np.std(v, ddof=1)) if len(v) >= 2 else None) for k, v in d["log"].items()}}
-            for i, d in out.items()}
+            if _kept(r, k):
+                d["log"][k].append(float(transform(k, float(r[k]))))
+    return {i: {key: {"outcomes": d["outcomes"],
+                      "sd_log": {k: (float(np.std(v, ddof=1)) if len(v) >= 2 else None) for k, v in d["log"].items()}}
+                for key, d in cells.items()} for i, cells in out.items()}
 
 
 def table(resolution: str, compare: str | None, rows: list[int], data_dir=None, run: bool = False,
@@ -76,7 +103,7 @@ def table(resolution: str, compare: str | None, rows: list[int], data_dir=None, 
         pool, plan, runs, design = design_at(r, rows, data_dir, run and r == resolution, workers)
         walls = [float(x["wall_time_s"]) for x in runs if x.get("wall_time_s") is not None]
         res[r] = {"design": design, "plan": plan, "runs": runs, "pool": pool,
-                  "base": baseline_scatter(plan, runs), "top": detectability_paired(design, sur, MEASUREMENT_SCATTER,
+                  "cells": cell_scatter(plan, runs), "logs": seed_logs(plan, runs), "top": detectability_paired(design, sur, MEASUREMENT_SCATTER,
                                                                                    at="top"),
                   "wall": walls}
     meas = math.log1p(MEASUREMENT_SCATTER)
@@ -90,7 +117,9 @@ def table(resolution: str, compare: str | None, rows: list[int], data_dir=None, 
         for r, d in res.items():
             des = d["design"]
             cond["seed_scatter_log"][r] = {
-                "baseline_sd": d["base"][i]["sd_log"], "baseline_outcomes": d["base"][i]["outcomes"],
+                "baseline_sd": d["cells"][i]["baseline"]["sd_log"],
+                "baseline_outcomes": d["cells"][i]["baseline"]["outcomes"],
+                "cells": d["cells"][i],
                 "pooled_sd": {k: float(des.scatter[k][i]) for k in OBSERVED_COLUMNS if k in des.scatter},
                 "paired_noise_with_measurement": {k: math.hypot(float(des.noise(k)[i]), meas)
                                                   for k in OBSERVED_COLUMNS if k in des.scatter},
@@ -104,7 +133,14 @@ def table(resolution: str, compare: str | None, rows: list[int], data_dir=None, 
                 row = {"effect": name, "strength": cell["strength"], "pool_row": rows[i], "energy": e}
                 for r, d in res.items():
                     c = d["top"][name][st][e]
+                    des = d["design"]
+                    se, n_pairs = (paired_se(d["logs"], i, f"{name}={cell['strength']:g}", c["output"], des.seeds)
+                                   if c.get("output") else (None, 0))
                     row[r] = {"output": c.get("output"), "shift_log": c.get("shift_log"),
+                              "shift_se_log": se, "n_seed_pairs": n_pairs,
+                              "shift_se_from_pooled_scatter_log": (float(des.scatter[c["output"]][i])
+                                                                   * math.sqrt(2.0 / len(des.seeds))
+                                                                   if c.get("output") else None),
                               "paired_noise_log": c.get("paired_noise_log"),
                               "shift_over_paired_noise": c.get("shift_over_noise"),
                               "surrogate_noise_log": c.get("surrogate_noise_log"),
@@ -146,15 +182,17 @@ def lines(t: dict) -> list[str]:
             out.append(f"    {k:<25}" + "   ".join(s) + f"   surrogate {t['surrogate_noise_log'][k]:.2f}")
     out.append("shift / noise at the top of each prior (most-moved output):")
     out.append(f"  {'effect':<19}{'strength':>8} {'energy':>8}  " + "  ".join(
-        f"{r + ': output':<28}{'shift':>6}{'noise':>6}{'z':>5}" for r in [r0] + ([r1] if r1 else []))
-        + f"  {'z surr.':>7}")
+        f"{r + ': output':<28}{'shift':>6}{'+-se':>6}{'noise':>6}{'z':>5}" for r in [r0] + ([r1] if r1 else []))
+        + f"  {'z surr.':>7}  P(collapse) {r0}")
     for row in t["table"]:
         s = f"  {row['effect']:<19}{row['strength']:>+8.2f} {row['energy']:>8}  "
         for r in [r0] + ([r1] if r1 else []):
             c = row[r]
-            s += (f"{(c['output'] or '-'):<28}{f(c['shift_log'], '+.2f'):>6}{f(c['paired_noise_log']):>6}"
+            s += (f"{(c['output'] or '-'):<28}{f(c['shift_log'], '+.2f'):>6}{f(c['shift_se_log']):>6}"
+                  f"{f(c['paired_noise_log']):>6}"
                   f"{f(c['shift_over_paired_noise'], '.1f'):>5}  ")
-        s += f"{f(row[r0]['shift_over_surrogate_noise'], '.1f'):>7}"
+        p0, p1 = row[r0]["collapse_p"]
+        s += f"{f(row[r0]['shift_over_surrogate_noise'], '.1f'):>7}  {f(p0)} -> {f(p1)}"
         out.append(s)
     return out
 

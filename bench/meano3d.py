@@ -36,6 +36,8 @@ def main() -> int:
     p.add_argument("--mass", type=float, default=None, help="block mass [kg] (default the Meano block's 5000)")
     p.add_argument("--max-time", type=float, default=3.0)
     p.add_argument("--impact-height", type=float, default=3.0, help="block centre height [m]")
+    p.add_argument("--incidence", type=float, default=0.0,
+                   help="block path below the horizontal [deg] (DESIGN §6 default 0: horizontal)")
     p.add_argument("--full", action="store_true")
     p.add_argument("--with-2d", action="store_true")
     p.add_argument("--out-dir", default=None)
@@ -47,7 +49,7 @@ def main() -> int:
     a = p.parse_args()
     mass = CAL_BLOCK.mass_kg if a.mass is None else a.mass
     v = CAL_BLOCK.velocity_m_s if a.energy_kJ is None else math.sqrt(2e3 * a.energy_kJ / mass)
-    block = BlockSpec(mass, v, "cubic", CAL_BLOCK.density_kg_m3)
+    block = BlockSpec(mass, v, "cubic", CAL_BLOCK.density_kg_m3, incidence_deg=a.incidence)
     spec = EmbankmentSpec(GeometrySpec(4.2, 5.0, 67.0, 67.0, 7), reinforced=not a.unreinforced,
                           resolution="campaign")
     case = CaseSpec(spec, block, impact_height_m=a.impact_height, seed=a.seed, impact_number=a.impact_number,

@@ -188,7 +188,10 @@ def plan_design(obs: pd.DataFrame, resolution: str = "campaign", seeds=DEFAULT_S
     times = [r.get("wall_time_s") for r in store.rows().values()]
     times = [float(t) for t in times if t is not None and np.isfinite(float(t))]
     if times:
-        per, src = statistics.median(times), f"median of the {len(times)} runs in {name}"
+        # the mean, not the median: the cells with a new construction (strain rate, particle scale)
+        # cost 3-6x the others (campaign resolution: 106 and 64 s against 15-23 s), and the median
+        # of the stored runs (19 s) put the campaign check's 180 missing runs at 58 min, not ~110
+        per, src = statistics.fmean(times), f"mean of the {len(times)} runs in {name}"
     else:
         per, src = DEFAULT_RUN_S, "DESIGN §11's 2D impact time; no runs stored yet"
     return Plan(cells, cases, len(planned), todo, per, src, name, resolution, model, tuple(seeds), workers)

@@ -472,7 +472,7 @@ def build_segment(spec: EmbankmentSpec, seed: int, fill: Fill3D, res: Resolution
         grids[layer] = ids
 
     def facing_panel(layer: int, side: int) -> None:
-        y0, y1 = layer * LAYER_M, (layer + 1) * LAYER_M
+        y0 = layer * LAYER_M
         s_dir = sec.s_up if side == UPHILL else sec.s_dn
         nrm = sec.n_up if side == UPHILL else sec.n_dn
         length = LAYER_M / s_dir[1]

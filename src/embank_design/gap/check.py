@@ -47,7 +47,6 @@ def run_check(trials: int, seed: int, sur: Surrogate, simulator: str = "surrogat
         raise ValueError(f"impacts={impacts[0]}-{impacts[1]} is outside the valid range 2 <= lo <= hi <= 100")
     if simulator not in ("surrogate", "dem"):
         raise ValueError(f"simulator={simulator!r} is not one of surrogate, dem")
-    rng = np.random.default_rng(seed)
     records = []
     t0 = time.perf_counter()
     tables = truth_tables if truth_tables is not None else load_truth_tables(sur.campaign, data_dir)

@@ -19,7 +19,6 @@ activated length scaling with the block size) is carried into the signature, not
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np

@@ -91,3 +91,17 @@ def test_blind_check_file_keeps_the_other_simulators_scores(tmp_path):
     write_blind_check(dict(sur, top1_detectable=0.9), detail, tmp_path)
     out = json.loads(path.read_text())
     assert out["top1_detectable"] == 0.5 and out["n_dem_trials"] == 20 and out["surrogate"]["top1_detectable"] == 0.9
+
+
+def test_paths_in_the_check_file_relative_or_absolute(tmp_path, monkeypatch):
+    """A check's --out given relative to the working directory, with the data folder absolute (the
+    session-12 failure: ValueError from Path.relative_to after 20 trials had run), is written
+    relative to the data folder; a path outside it stays absolute."""
+    from embank_design.gap.api import _relative
+
+    data = tmp_path / "data"
+    (data / "gap" / "check").mkdir(parents=True)
+    monkeypatch.chdir(tmp_path)
+    assert _relative("data/gap/check/x_observations", data) == "gap/check/x_observations"
+    assert _relative(data / "gap" / "check" / "x.json", "data") == "gap/check/x.json"
+    assert _relative(tmp_path / "elsewhere.json", data) == str(tmp_path / "elsewhere.json")

@@ -152,11 +152,18 @@ def run_blind_check(trials: int, seed: int, surrogate: str | None = None, simula
                             impacts=impacts or truth.IMPACTS)
         summary["noise_source"] = "surrogate cross-validated error"
     summary = _jsonable(summary)
-    summary["observations_dir"] = str(save.relative_to(gap_dir(data_dir).parent)) if save else None
+    summary["observations_dir"] = _relative(save, gap_dir(data_dir).parent) if save else None
     write_text_atomic(path, json.dumps(summary, indent=1))
     if out is None:   # DESIGN §12: the scores under data/gap/blind_check.json, the detail beside
         write_blind_check(summary, path, gap_dir(data_dir))
     return summary, path
+
+
+def _relative(path: Path, base: Path) -> str:
+    """`path` relative to `base` when it lies under it (either may be relative to the working
+    directory), else absolute."""
+    path, base = Path(path).resolve(), Path(base).resolve()
+    return str(path.relative_to(base)) if path.is_relative_to(base) else str(path)
 
 
 def write_blind_check(summary: dict, detail: Path, folder: Path) -> Path:
@@ -168,7 +175,7 @@ def write_blind_check(summary: dict, detail: Path, folder: Path) -> Path:
     short = {k: summary.get(k) for k in BLIND_CHECK_KEYS}
     short.update({k: summary[k] for k in PAIRED_CHECK_KEYS if k in summary})
     short["noise_source"] = summary.get("noise_source")
-    short["detail"] = str(detail.relative_to(folder.parent))
+    short["detail"] = _relative(detail, folder.parent)
     old_is_paired = old.get("noise_source") == "paired seed scatter"
     if summary.get("simulator") == "dem":
         merged = dict(short, n_dem_trials=summary["n_trials"])

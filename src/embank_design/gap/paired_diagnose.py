@@ -17,9 +17,18 @@ and kept out of the fit. Where every run of a cell collapsed, the model has no d
 that row: the row's continuous term is that of a MISS_Z-sigma miss, so a collapse is never
 rewarded for lack of a number.
 
-Which, none, ambiguous: as gap/diagnose.py (grouped cross-validation by `source`; held-out skill,
-paired gain over the baseline beyond Z_BASELINE SE with a likelihood ratio over LR_MIN; competing
-effects within Z_SIG SE). Unexplained (out of library): the held-out standardised residuals of the
+Which, none, ambiguous: grouped cross-validation by `source` as gap/diagnose.py; an effect beats
+the baseline when its held-out skill is over MIN_SKILL and both its held-out likelihood ratio
+2·sum_i(L_i(0) − L_i(s_fold)) and that of its fit on all rows exceed LR_MIN; competing effects
+within Z_SIG SE (gap/diagnose.competing_effects).
+
+This departs from gap/diagnose.py's held-out test (the row-paired gain beyond Z_BASELINE standard
+errors). That test asks every row to gain alike. A paired diagnosis has few rows, 5 in the blind
+check over 2 sources, and an effect moves them unequally. The test then has no power: in session
+12's campaign-resolution check (seed 0) a three_d_spreading truth of −0.39 was fitted at −0.38,
+with a held-out likelihood ratio of 29, and was answered "none" at 1.1 SE. The held-out
+likelihood ratio keeps the guard against fitting noise, since each row is scored at a strength
+fitted without its source. It uses the same χ² threshold as the evidence on all rows. Unexplained (out of library): the held-out standardised residuals of the
 best effect (or of the baseline when none is named) spread beyond UNEXPLAINED_SPREAD or are biased
 beyond one sigma, or the reported outcomes are improbable under it (p < OUTCOME_MISS on more than a
 third of the rows with an outcome); "ambiguous" with such a fit is unexplained: verdict
@@ -36,7 +45,7 @@ import numpy as np
 import pandas as pd
 
 from embank_design.gap import effects as fx
-from embank_design.gap.diagnose import (LR_MIN, MIN_SKILL, N_BOOT, UNEXPLAINED_SPREAD, Z_BASELINE,
+from embank_design.gap.diagnose import (LR_MIN, MIN_SKILL, N_BOOT, UNEXPLAINED_SPREAD,
                                         _paired, bootstrap_ratio, competing_effects, folds, huber, rms)
 from embank_design.gap.paired import CONTINUOUS, OUTCOME_CLASSES, PairedDesign
 from embank_design.gap.surrogate import transform
@@ -222,11 +231,13 @@ def diagnose_paired(obs_all: pd.DataFrame, design: PairedDesign, seed: int = 0, 
         lr = 2.0 * float(L0.sum() - d.row_loss_at(name, np.full(d.n, s_all)).sum())
         res = d.residuals(name, s_row)
         held[name] = {"s_row": s_row, "loss": Lh, "res": res}
+        held_lr = 2.0 * float(L0.sum() - Lh.sum())
         lo, hi = fx.EFFECTS[name].prior_range
         ranked.append({"name": name, "strength": s_all, "strength_folds": fold_s, "score": float(skill),
                        "heldout_error_before": before, "heldout_error_after": rms(_flat(res)),
                        "gain_vs_baseline": gain, "gain_se": se, "likelihood_ratio": lr,
-                       "beats_baseline": bool(gain > Z_BASELINE * se and skill > MIN_SKILL and lr > LR_MIN),
+                       "heldout_likelihood_ratio": held_lr,
+                       "beats_baseline": bool(held_lr > LR_MIN and skill > MIN_SKILL and lr > LR_MIN),
                        "in_prior": bool(lo <= s_all <= hi), "designed_strengths": list(design.strengths[name])})
     ranked.sort(key=lambda e: -e["score"])
     result["effects"] = ranked

@@ -159,3 +159,25 @@ def test_the_3d_model_is_refused_clearly():
         check_model("3d")
     with pytest.raises(SpecError, match="model='4d' is not one of 2d, 3d"):
         check_model("4d")
+
+
+def test_an_effect_beats_the_baseline_on_its_heldout_likelihood_ratio(pool, design):
+    """The paired rule (paired_diagnose's docstring). An effect beats the baseline when three things
+    hold: its held-out likelihood ratio 2·sum_i(L_i(0) − L_i(s_fold)) is over LR_MIN, its held-out
+    skill is over MIN_SKILL, and its evidence on all rows is over LR_MIN. There is no row-paired
+    SE test. This is checked on a 5-row draw over the pool's two sources, as in the blind check,
+    where an effect moves the rows unequally."""
+    from embank_design.gap.diagnose import LR_MIN, MIN_SKILL
+
+    _, _, d = design
+    rows = np.array([0, 1, 2, 3, 5])
+    obs = normalise(observations(pool, {"strain_rate": 0.4}, scatter=0.3)).iloc[rows].reset_index(drop=True)
+    sub = d.subset(rows)
+    sub.obs = obs
+    r = diagnose_paired(obs, sub)
+    for e in r["effects"]:
+        # the held-out ratio is 2·n times the mean held-out gain (same losses, summed over rows)
+        assert e["heldout_likelihood_ratio"] == pytest.approx(2.0 * len(rows) * e["gain_vs_baseline"], rel=1e-9)
+        assert e["beats_baseline"] == (e["heldout_likelihood_ratio"] > LR_MIN and e["score"] > MIN_SKILL
+                                       and e["likelihood_ratio"] > LR_MIN)
+    assert r["best_effect"] == "strain_rate"

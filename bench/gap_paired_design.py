@@ -18,12 +18,14 @@ def main() -> None:
     ap.add_argument("--resolution", default="tiny")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--per-series", type=int, default=3)
+    ap.add_argument("--seeds", default="0,1,2", help="design packing seeds, comma-separated (not 3, 4: the trials')")
     a = ap.parse_args()
     from embank_design.gap.check import pool_observations
     from embank_design.gap.paired import plan_design, run_design
 
     obs = pool_observations(a.per_series)
-    plan = plan_design(obs, a.resolution, workers=a.workers)
+    seeds = tuple(int(x) for x in a.seeds.split(","))
+    plan = plan_design(obs, a.resolution, seeds=seeds, workers=a.workers)
     print(plan.line(), flush=True)
     t0 = time.perf_counter()
     run_design(plan, workers=a.workers)

@@ -968,6 +968,7 @@ def gap_check_command(
     model: Annotated[str, typer.Option(help="dem: simulator of the paired design and the trials, 2d or 3d")] = "2d",
     resolution: Annotated[str, typer.Option(help="dem: disk-size preset of the paired design and the trials")] = "campaign",
     rows: Annotated[int, typer.Option(help="dem: observations a trial draws from the fixed pool of 6 conditions")] = 5,
+    design_seeds: Annotated[str, typer.Option(help="dem: packing seeds of the paired design, comma-separated (at least 3; not the trials' 3, 4)")] = "0,1,2",
     scheduler: Annotated[Optional[str], typer.Option(help="dem: Dask scheduler address (default: local pool)")] = None,
     workers: Annotated[int, typer.Option(help="Local worker processes for the DEM runs")] = 1,
     impacts: Annotated[str, typer.Option(help="surrogate: impacts per trial, LO-HI (inclusive)")] = "10-30",
@@ -993,6 +994,12 @@ def gap_check_command(
         fail(f"rows={rows} is outside the valid range [3, 6]")
     if workers < 1:
         fail(f"workers={workers} is outside the valid range [1, inf)")
+    from embank_design.gap.pool import OBSERVATION_SEEDS
+
+    seeds = parse_seeds(design_seeds, " (--design-seeds)")
+    if len(set(seeds)) < 3 or set(seeds) & set(OBSERVATION_SEEDS):
+        fail(f"design_seeds={design_seeds!r}: at least 3 distinct seeds, none of the trials' "
+             f"{', '.join(map(str, OBSERVATION_SEEDS))}")
     try:
         lo, hi = (int(v) for v in impacts.split("-"))
     except ValueError:
@@ -1004,7 +1011,7 @@ def gap_check_command(
         summary, path = run_blind_check(trials, seed, surrogate, simulator, workers, data_dir, out,
                                         impacts=(rows, rows) if simulator == "dem" else (lo, hi),
                                         resolution=resolution, model=model, scheduler=scheduler,
-                                        announce=lambda line: typer.echo(line, err=True))
+                                        design_seeds=seeds, announce=lambda line: typer.echo(line, err=True))
     except (FileNotFoundError, SpecError, ValueError) as exc:
         fail(str(exc))
     typer.echo(f"wrote {path}", err=True)

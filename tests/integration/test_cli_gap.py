@@ -155,6 +155,8 @@ def test_header_only_csv_and_3d_are_one_line_errors(paired_dir):
     assert res.exit_code == 2 and "seeds='0,1'" in res.stderr
     res = runner.invoke(app, ["gap", "check", "--simulator", "dem", "--rows", "9"])
     assert res.exit_code == 2 and "rows=9 is outside the valid range [3, 6]" in res.stderr
+    res = runner.invoke(app, ["gap", "check", "--simulator", "dem", "--design-seeds", "0,1,4"])
+    assert res.exit_code == 2 and "design_seeds='0,1,4'" in res.stderr and "none of the trials' 3, 4" in res.stderr
 
 
 def test_check_dem_on_the_paired_design(paired_dir):
@@ -178,6 +180,19 @@ def test_check_dem_on_the_paired_design(paired_dir):
     cell = next(iter(next(iter(row.values())).values()))
     assert cell["paired_noise_log"] > 0 and cell["surrogate_noise_log"] > 0
     assert "paired seed scatter vs surrogate noise" in res.output and "DESIGN §10 scores" in res.output
+
+
+def test_check_with_more_design_seeds_reuses_the_first_seeds_rows(paired_dir):
+    """--design-seeds 0,1,2,5 after the default design: only seed 5's runs are new, the file is
+    named for k = 4, and the noise of a 4-seed mean is used."""
+    res = runner.invoke(app, ["gap", "check", "--simulator", "dem", "--trials", "2", "--data-dir", str(paired_dir)])
+    assert res.exit_code == 0, res.output
+    res = runner.invoke(app, ["gap", "check", "--simulator", "dem", "--trials", "2", "--design-seeds", "0,1,2,5",
+                              "--data-dir", str(paired_dir)])
+    assert res.exit_code == 0, res.output
+    assert "360 runs, 270 already in gap_paired_campaign, 90 to run" in res.stderr
+    out = json.loads((paired_dir / "gap" / "check" / "check_dem_paired_campaign_k4.json").read_text())
+    assert out["design"]["seeds"] == [0, 1, 2, 5] and out["design_runs"] == 360
 
 
 def test_a_killed_campaign_resolution_check_resumes_from_its_rows(tmp_path):

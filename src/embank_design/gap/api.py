@@ -129,14 +129,19 @@ PAIRED_CHECK_KEYS = ("noise_source", "resolution", "model", "design_runs", "obse
 def run_blind_check(trials: int, seed: int, surrogate: str | None = None, simulator: str = "surrogate",
                     workers: int = 1, data_dir=None, out: str | None = None, progress=None,
                     impacts: tuple[int, int] | None = None, resolution: str = "campaign", model: str = "2d",
-                    scheduler: str | None = None, announce=None) -> tuple[dict, Path]:
+                    scheduler: str | None = None, announce=None, design_seeds=None) -> tuple[dict, Path]:
     """The blind check. simulator 'dem': the paired design on the fixed pool (check.run_check_paired,
-    `impacts` (lo, lo): rows a trial draws from the pool); 'surrogate': the short form."""
+    `impacts` (lo, lo): rows a trial draws from the pool; `design_seeds`: its packing seeds, default
+    paired.DEFAULT_SEEDS); 'surrogate': the short form."""
     from embank_design.gap.check import ROWS_PER_TRIAL, run_check, run_check_paired
+    from embank_design.gap.paired import DEFAULT_SEEDS
 
     sur = load_surrogate(surrogate, data_dir)
     # under data/gap/check/, apart from the diagnoses in data/gap/*.json that the report reads
-    stem = f"check_{simulator}_paired_{resolution}" if simulator == "dem" else f"check_{simulator}_{sur.campaign}"
+    design_seeds = tuple(design_seeds or DEFAULT_SEEDS)
+    k_tag = "" if design_seeds == DEFAULT_SEEDS else f"_k{len(design_seeds)}"
+    stem = (f"check_{simulator}_paired_{resolution}{k_tag}" if simulator == "dem"
+            else f"check_{simulator}_{sur.campaign}")
     path = Path(out) if out else gap_dir(data_dir) / "check" / f"{stem}.json"
     # the DEM trials' pseudo-observations are kept (each can be re-diagnosed); surrogate ones are
     # reproduced in seconds from the seed
@@ -146,6 +151,7 @@ def run_blind_check(trials: int, seed: int, surrogate: str | None = None, simula
     if simulator == "dem":
         rows = impacts[0] if impacts else ROWS_PER_TRIAL
         summary = run_check_paired(trials, seed, sur, workers, data_dir, resolution, model, rows_per_trial=rows,
+                                   design_seeds=design_seeds,
                                    scheduler=scheduler, progress=progress, save_dir=save, announce=announce)
     else:
         summary = run_check(trials, seed, sur, simulator, workers, data_dir, progress=progress,

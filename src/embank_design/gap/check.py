@@ -309,7 +309,7 @@ ROWS_PER_TRIAL = 5      # of the pool's conditions, drawn without replacement pe
 def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, data_dir=None,
                      resolution: str = "campaign", model: str = "2d", per_series: int = 3,
                      rows_per_trial: int = ROWS_PER_TRIAL, scheduler: str | None = None, progress=None,
-                     save_dir=None, announce=None) -> dict:
+                     save_dir=None, announce=None, design_seeds=None) -> dict:
     """`trials` blind trials on the fixed pool (gap/pool.py) with the paired design run once for it
     (shared by every trial) and each trial's observations fresh DEM runs on the pool's rows it
     draws, on packing seeds the design does not use (pool.OBSERVATION_SEEDS). `sur`: the surrogate
@@ -323,7 +323,12 @@ def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, d
     if not 3 <= rows_per_trial <= len(pool):
         raise ValueError(f"rows_per_trial={rows_per_trial} is outside the valid range [3, {len(pool)}]")
     t0 = time.perf_counter()
-    plan = plan_design(pool, resolution, workers=workers, data_dir=data_dir, model=model)
+    from embank_design.gap.paired import DEFAULT_SEEDS
+
+    design_seeds = tuple(design_seeds or DEFAULT_SEEDS)
+    if set(design_seeds) & set(OBSERVATION_SEEDS):
+        raise ValueError(f"design_seeds={design_seeds}: the trials' seeds {OBSERVATION_SEEDS} may not be in the design")
+    plan = plan_design(pool, resolution, seeds=design_seeds, workers=workers, data_dir=data_dir, model=model)
     if announce is not None:
         announce(plan.line())
     design = assemble(pool, plan, run_design(plan, workers, scheduler, data_dir))

@@ -994,12 +994,12 @@ def gap_check_command(
         fail(f"rows={rows} is outside the valid range [3, 6]")
     if workers < 1:
         fail(f"workers={workers} is outside the valid range [1, inf)")
-    from embank_design.gap.pool import OBSERVATION_SEEDS
+    from embank_design.gap.paired import check_design_seeds
 
-    seeds = parse_seeds(design_seeds, " (--design-seeds)")
-    if len(set(seeds)) < 3 or set(seeds) & set(OBSERVATION_SEEDS):
-        fail(f"design_seeds={design_seeds!r}: at least 3 distinct seeds, none of the trials' "
-             f"{', '.join(map(str, OBSERVATION_SEEDS))}")
+    try:      # before any work; run_check_paired checks the same for API callers
+        seeds = check_design_seeds(parse_seeds(design_seeds, " (--design-seeds)"))
+    except ValueError as exc:
+        fail(str(exc))
     try:
         lo, hi = (int(v) for v in impacts.split("-"))
     except ValueError:

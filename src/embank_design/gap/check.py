@@ -323,11 +323,9 @@ def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, d
     if not 3 <= rows_per_trial <= len(pool):
         raise ValueError(f"rows_per_trial={rows_per_trial} is outside the valid range [3, {len(pool)}]")
     t0 = time.perf_counter()
-    from embank_design.gap.paired import DEFAULT_SEEDS
+    from embank_design.gap.paired import DEFAULT_SEEDS, check_design_seeds
 
-    design_seeds = tuple(design_seeds or DEFAULT_SEEDS)
-    if set(design_seeds) & set(OBSERVATION_SEEDS):
-        raise ValueError(f"design_seeds={design_seeds}: the trials' seeds {OBSERVATION_SEEDS} may not be in the design")
+    design_seeds = check_design_seeds(design_seeds or DEFAULT_SEEDS)
     plan = plan_design(pool, resolution, seeds=design_seeds, workers=workers, data_dir=data_dir, model=model)
     if announce is not None:
         announce(plan.line())

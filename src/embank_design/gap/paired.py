@@ -162,6 +162,19 @@ class Plan:
                 f"worker(s) at {self.per_run_s:.0f} s a run ({self.per_run_source})")
 
 
+def check_design_seeds(seeds) -> tuple[int, ...]:
+    """The blind check's design seeds as a tuple: at least MIN_SEEDS distinct, none of the seeds its
+    trials' observations run on (pool.OBSERVATION_SEEDS), so the noise is not underestimated.
+    Raises ValueError naming them otherwise."""
+    from embank_design.gap.pool import OBSERVATION_SEEDS  # noqa: PLC0415
+
+    seeds = tuple(seeds)
+    if len(set(seeds)) < MIN_SEEDS or set(seeds) & set(OBSERVATION_SEEDS):
+        raise ValueError(f"design_seeds={','.join(map(str, seeds))!r}: at least {MIN_SEEDS} distinct seeds, "
+                         f"none of the trials' {', '.join(map(str, OBSERVATION_SEEDS))}")
+    return seeds
+
+
 def plan_design(obs: pd.DataFrame, resolution: str = "campaign", seeds=DEFAULT_SEEDS, workers: int = 1,
                 data_dir=None, model: str = "2d", strengths: dict | None = None,
                 max_time_s: float = config.DEFAULT_MAX_TIME_S) -> Plan:

@@ -28,10 +28,12 @@ check over 2 sources, and an effect moves them unequally. The test then has no p
 12's campaign-resolution check (seed 0) a three_d_spreading truth of −0.39 was fitted at −0.38,
 with a held-out likelihood ratio of 29, and was answered "none" at 1.1 SE. The held-out
 likelihood ratio keeps the guard against fitting noise, since each row is scored at a strength
-fitted without its source. It uses the same χ² threshold as the evidence on all rows. Unexplained (out of library): the held-out standardised residuals of the
-best effect (or of the baseline when none is named) spread beyond UNEXPLAINED_SPREAD or are biased
-beyond one sigma, or the reported outcomes are improbable under it (p < OUTCOME_MISS on more than a
-third of the rows with an outcome); "ambiguous" with such a fit is unexplained: verdict
+fitted without its source. It uses the same χ² threshold as the evidence on all rows.
+
+Unexplained (out of library): the held-out standardised residuals of the best effect (or of the
+baseline when none is named) spread beyond UNEXPLAINED_SPREAD or are biased beyond one sigma,
+or the reported outcomes are improbable under it (p < OUTCOME_MISS on more than a third of the
+rows with an outcome); "ambiguous" with such a fit is unexplained: verdict
 "unexplained", no best effect named (`closest_effect` says which came first).
 
 This module must not import gap.truth (the blind check's hidden generator).

@@ -181,3 +181,24 @@ def test_an_effect_beats_the_baseline_on_its_heldout_likelihood_ratio(pool, desi
         assert e["beats_baseline"] == (e["heldout_likelihood_ratio"] > LR_MIN and e["score"] > MIN_SKILL
                                        and e["likelihood_ratio"] > LR_MIN)
     assert r["best_effect"] == "strain_rate"
+
+
+def test_the_shrink_ceiling_is_the_truth_through_the_design(pool, design):
+    """gap.check.oracle_shrink_ratio: the truth at its true strength through the design's
+    dose-response. On the synthetic simulator the design's shift is the truth's own (up to the
+    3-seed mean's error), so a strong strain-rate set shrinks well under it; a null truth or one
+    outside the library has no ceiling."""
+    from embank_design.gap.check import oracle_shrink_ratio
+
+    _, _, d = design
+    obs = normalise(observations(pool, {"strain_rate": 1.0}, scatter=0.05))
+    d.obs = obs
+    ratio = oracle_shrink_ratio(obs, d, {"strain_rate": 1.0})
+    # strain rate 1.0 moves the force and duration by several noise widths (the synthetic signature);
+    # what is left is the seed and measurement scatter of the other outputs, well under the gap
+    assert ratio is not None and ratio < 0.6
+    r = diagnose_paired(obs, d)
+    assert r["shrink"]["ratio"] >= ratio - 0.1   # a fitted strength does not beat the truth by more than noise
+    assert oracle_shrink_ratio(obs, d, {}) is None
+    assert oracle_shrink_ratio(obs, d, {"foundation_compliance": 1.5}) is None
+    assert oracle_shrink_ratio(obs, d, {"strain_rate": 1.0, "soil_cohesion": 1.0}) is None

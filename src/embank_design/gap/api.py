@@ -318,6 +318,8 @@ def check_lines_paired(s: dict) -> list[str]:
              scored("false_positive_rate", "false positives, null trials"),
              scored("out_of_library_flagged", "out-of-library flagged"),
              scored("median_shrink", "median held-out shrink, detectable trials"),
+             f"    its ceiling, the truth at its true strength through the design: "
+             f"{fmt(s.get('median_shrink_oracle'))} (median over the detectable trials)",
              f"  trials by kind: {s['n_by_kind']}",
              "  confusion (true -> predicted):"]
     for tr, row in s["confusion"].items():
@@ -337,8 +339,20 @@ def check_lines_paired(s: dict) -> list[str]:
         lines.append(f"  {r['trial']:>2} {r['kind']:<8} {', '.join(f'{n}={v:.2f}' for n, v in r['truth'].items()) or '-':<40} "
                      f"-> {r['verdict']:<10} {r['best_effect'] or '-':<19} unexplained {r['unexplained']}, "
                      f"shift/noise {r.get('max_shift_over_noise', 0):.1f} (surrogate noise "
-                     f"{r.get('max_shift_over_surrogate_noise', 0):.1f}){', outcome flip' if r.get('outcome_flip') else ''}")
+                     f"{r.get('max_shift_over_surrogate_noise', 0):.1f}){', outcome flip' if r.get('outcome_flip') else ''}"
+                     + _shrink_text(r))
     return lines
+
+
+def _shrink_text(r: dict) -> str:
+    """A detectable trial's shrink beside its ceiling (gap.check.oracle_shrink_ratio)."""
+    if not r.get("detectable"):
+        return ""
+    got = r.get("shrink_ratio") if r.get("best_effect") is not None else 1.0
+    got = 1.0 - got if got is not None and math.isfinite(got) else None
+    o = r.get("oracle_shrink_ratio")
+    return (f", shrink {'-' if got is None else format(got, '.2f')}"
+            f" (ceiling {'-' if o is None else format(1.0 - o, '.2f')})")
 
 
 def check_lines_surrogate(s: dict) -> list[str]:

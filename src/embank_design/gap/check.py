@@ -253,6 +253,8 @@ def summarise(records: list[dict], trials: int, seed: int, simulator: str, sur: 
         "wrong_commit_rate": rate(records, wrong),
         "out_of_library_flagged": summary["outside_flagged_unexplained"],
         "median_shrink": float(np.median(det_shrink)) if det_shrink else None,
+        "median_shrink_oracle": _median([1.0 - r["oracle_shrink_ratio"] for r in det
+                                         if r.get("oracle_shrink_ratio") is not None]),
         "detectability": detectability(sur),
         "model_hash": hashes[0] if len(hashes) == 1 else (hashes or None),
         "design_targets": DESIGN_TARGETS,
@@ -361,6 +363,7 @@ def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, d
         res = diagnose_paired(obs, sub, seed=seed + k)
         rec = _record(k, t, scatter, n_out, len(rows), res)
         rec.update(paired_shifts(sub, sur, t["effects"], scatter))
+        rec["oracle_shrink_ratio"] = oracle_shrink_ratio(obs, sub, t["effects"])
         rec["rows"] = rows.tolist()
         rec["seeds"] = seeds.tolist()
         rec["outcomes"] = [str(o) for o in obs["outcome"]]
@@ -388,6 +391,27 @@ def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, d
     except AttributeError:
         summary["surrogate_cv"] = {}
     return summary
+
+
+def oracle_shrink_ratio(obs: pd.DataFrame, design, effects: dict) -> float | None:
+    """The shrink's ceiling on a single-effect trial: held-out RMS log error (the diagnosis's own
+    measure) after adding the truth at its true strength through the design's dose-response, over
+    that of the baseline. It is what a diagnosis that named the truth and fitted its strength
+    exactly would score, so a trial whose ceiling is near 1 cannot reach the shrink target however
+    good the diagnosis: the design's shifts do not predict the fresh runs there (their own seed
+    error), or the gap is mostly noise. None for null, two-effect and out-of-library truths."""
+    from embank_design.gap.diagnose import rms
+    from embank_design.gap.paired_diagnose import PairedData, _flat
+
+    if len(effects) != 1 or next(iter(effects)) not in design.effects:
+        return None
+    (name, s), = effects.items()
+    d = PairedData(obs, design)
+    if name not in d.grids or not d.outputs:
+        return None
+    before = rms(_flat(d.residuals(None, None)))
+    after = rms(_flat(d.residuals(name, np.full(d.n, float(s)))))
+    return after / before if before > 0 else None
 
 
 def _truth_shift(design, effects: dict, output: str) -> np.ndarray:

@@ -933,9 +933,11 @@ def gap_diagnose_command(
         fail(f"model={model!r} is not one of 2d, 3d")
     if resolution not in RESOLUTIONS:
         fail(f"resolution={resolution!r} is not one of {', '.join(RESOLUTIONS)}")
-    seed_list = parse_seeds(seeds, " (at least 3, e.g. 0,1,2)")
-    if len(set(seed_list)) < 3 or min(seed_list) < 0:
-        fail(f"seeds={seeds!r}: the paired design needs at least 3 distinct packing seeds >= 0")
+    from embank_design.gap.paired import MIN_SEEDS
+
+    seed_list = parse_seeds(seeds, f" (at least {MIN_SEEDS}, e.g. 0,1,2)")
+    if len(set(seed_list)) < MIN_SEEDS or min(seed_list) < 0:
+        fail(f"seeds={seeds!r}: the paired design needs at least {MIN_SEEDS} distinct packing seeds >= 0")
     if not 0 <= resim <= 50:
         fail(f"resim={resim} is outside the valid range [0, 50]")
     if workers < 1:

@@ -2,7 +2,7 @@
 
 A trial is detectable (DESIGN §10) when its effect moves an observed output by more than twice
 the noise. That shift is the paired design's, interpolated at the truth's strength, and it is
-itself a 3-seed mean with its own error. For each detectable single-effect trial this prints
+itself a k-seed mean (the check's design seeds) with its own error. For each detectable single-effect trial this prints
 the (row, output) whose shift carried the label, with:
 - the shift over the noise;
 - the designed cell's shift ± its paired standard error (gap.detectability.paired_se), at the
@@ -43,7 +43,9 @@ def main() -> int:
     chk = json.loads(Path(a.check).read_text())
     sur = load_surrogate(None, a.data_dir)
     pool = check.pool_observations(3, a.data_dir, sur.campaign)
-    plan = plan_design(pool, chk["resolution"], workers=1, data_dir=a.data_dir, model=chk.get("model", "2d"))
+    seeds = tuple((chk.get("design") or {}).get("seeds") or (0, 1, 2))   # the check's own design seeds
+    plan = plan_design(pool, chk["resolution"], seeds=seeds, workers=1, data_dir=a.data_dir,
+                       model=chk.get("model", "2d"))
     if plan.n_todo:
         print(f"{plan.n_todo} design runs missing: run the check first", file=sys.stderr)
         return 2

@@ -180,6 +180,14 @@ def test_check_dem_on_the_paired_design(paired_dir):
     cell = next(iter(next(iter(row.values())).values()))
     assert cell["paired_noise_log"] > 0 and cell["surrogate_noise_log"] > 0
     assert "paired seed scatter vs surrogate noise" in res.output and "DESIGN §10 scores" in res.output
+    # the shrink's two ceilings, per single-effect trial and as medians over the detectable ones
+    assert {"median_shrink_oracle", "median_shrink_noise_ceiling"} <= set(short)
+    detail = json.loads((paired_dir / short["detail"]).read_text())
+    for t in detail["trials_detail"]:
+        single = t["kind"] == "one" and next(iter(t["truth"])) != "foundation_compliance"
+        assert (t["oracle_shrink_ratio"] is not None) == single
+        assert (t["noise_shrink_ceiling_ratio"] is not None) == single
+    assert "its ceilings" in res.output
 
 
 def test_check_with_more_design_seeds_reuses_the_first_seeds_rows(paired_dir):

@@ -202,3 +202,22 @@ def test_the_shrink_ceiling_is_the_truth_through_the_design(pool, design):
     assert oracle_shrink_ratio(obs, d, {}) is None
     assert oracle_shrink_ratio(obs, d, {"foundation_compliance": 1.5}) is None
     assert oracle_shrink_ratio(obs, d, {"strain_rate": 1.0, "soil_cohesion": 1.0}) is None
+
+
+def test_the_noise_ceiling_falls_as_the_shift_grows(pool, design):
+    """gap.check.noise_shrink_ceiling: sqrt(σ² / (σ² + shift²)) over the trial's (row, output)
+    pairs, lower for a stronger truth; the same Nones as the design ceiling."""
+    from embank_design.gap.check import noise_shrink_ceiling
+
+    _, _, d = design
+    ratios = []
+    for s in (0.5, 1.0):
+        obs = normalise(observations(pool, {"strain_rate": s}, scatter=0.05))
+        d.obs = obs
+        ratios.append(noise_shrink_ceiling(obs, d, {"strain_rate": s}))
+    assert 0.0 < ratios[1] < ratios[0] < 1.0
+    # at 1.0 the force and duration move by several sigma (the synthetic signature): the ceiling
+    # leaves well under the gap, though the outputs it does not move keep their noise
+    assert ratios[1] < 0.6
+    assert noise_shrink_ceiling(obs, d, {}) is None
+    assert noise_shrink_ceiling(obs, d, {"foundation_compliance": 1.5}) is None

@@ -123,7 +123,8 @@ BLIND_CHECK_KEYS = ("n_trials", "n_dem_trials", "top1_detectable", "wrong_commit
                     "n_detectable", "design_targets", "design_targets_met", "surrogate_cv", "simulator",
                     "surrogate_campaign", "seed", "impacts_per_trial")
 PAIRED_CHECK_KEYS = ("noise_source", "resolution", "model", "design_runs", "observation_runs", "rows_per_trial",
-                     "n_detectable_surrogate_noise", "observation_seeds")
+                     "n_detectable_surrogate_noise", "observation_seeds", "median_shrink_oracle",
+                     "median_shrink_noise_ceiling")
 
 
 def run_blind_check(trials: int, seed: int, surrogate: str | None = None, simulator: str = "surrogate",
@@ -318,8 +319,9 @@ def check_lines_paired(s: dict) -> list[str]:
              scored("false_positive_rate", "false positives, null trials"),
              scored("out_of_library_flagged", "out-of-library flagged"),
              scored("median_shrink", "median held-out shrink, detectable trials"),
-             f"    its ceiling, the truth at its true strength through the design: "
-             f"{fmt(s.get('median_shrink_oracle'))} (median over the detectable trials)",
+             f"    its ceilings (medians over the detectable trials): the truth at its true strength through "
+             f"the design {fmt(s.get('median_shrink_oracle'))}; that shift exact, the noise alone left "
+             f"{fmt(s.get('median_shrink_noise_ceiling'))}",
              f"  trials by kind: {s['n_by_kind']}",
              "  confusion (true -> predicted):"]
     for tr, row in s["confusion"].items():
@@ -350,9 +352,10 @@ def _shrink_text(r: dict) -> str:
         return ""
     got = r.get("shrink_ratio") if r.get("best_effect") is not None else 1.0
     got = 1.0 - got if got is not None and math.isfinite(got) else None
-    o = r.get("oracle_shrink_ratio")
+    o, c = r.get("oracle_shrink_ratio"), r.get("noise_shrink_ceiling_ratio")
     return (f", shrink {'-' if got is None else format(got, '.2f')}"
-            f" (ceiling {'-' if o is None else format(1.0 - o, '.2f')})")
+            f" (ceilings {'-' if o is None else format(1.0 - o, '.2f')} design, "
+            f"{'-' if c is None else format(1.0 - c, '.2f')} noise)")
 
 
 def check_lines_surrogate(s: dict) -> list[str]:

@@ -255,6 +255,8 @@ def summarise(records: list[dict], trials: int, seed: int, simulator: str, sur: 
         "median_shrink": float(np.median(det_shrink)) if det_shrink else None,
         "median_shrink_oracle": _median([1.0 - r["oracle_shrink_ratio"] for r in det
                                          if r.get("oracle_shrink_ratio") is not None]),
+        "median_shrink_noise_ceiling": _median([1.0 - r["noise_shrink_ceiling_ratio"] for r in det
+                                                if r.get("noise_shrink_ceiling_ratio") is not None]),
         "detectability": detectability(sur),
         "model_hash": hashes[0] if len(hashes) == 1 else (hashes or None),
         "design_targets": DESIGN_TARGETS,
@@ -364,6 +366,7 @@ def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, d
         rec = _record(k, t, scatter, n_out, len(rows), res)
         rec.update(paired_shifts(sub, sur, t["effects"], scatter))
         rec["oracle_shrink_ratio"] = oracle_shrink_ratio(obs, sub, t["effects"])
+        rec["noise_shrink_ceiling_ratio"] = noise_shrink_ceiling(obs, sub, t["effects"])
         rec["rows"] = rows.tolist()
         rec["seeds"] = seeds.tolist()
         rec["outcomes"] = [str(o) for o in obs["outcome"]]
@@ -412,6 +415,31 @@ def oracle_shrink_ratio(obs: pd.DataFrame, design, effects: dict) -> float | Non
     before = rms(_flat(d.residuals(None, None)))
     after = rms(_flat(d.residuals(name, np.full(d.n, float(s)))))
     return after / before if before > 0 else None
+
+
+def noise_shrink_ceiling(obs: pd.DataFrame, design, effects: dict) -> float | None:
+    """The shrink's ceiling set by the noise alone, as a ratio: sqrt(mean σ² / (mean σ² + mean
+    shift²)) over the (row, output) pairs the trial reports, the shift being the truth's through
+    the design. It is the expected RMS ratio if that shift were exact and only the noise σ (seed
+    and measurement scatter) were left; the held-out RMS over every output counts the noise of the
+    outputs the effect does not move, so this is below 1 − 0.5 only when the shift is large
+    against the noise across the rows. None where oracle_shrink_ratio is None."""
+    from embank_design.gap.paired_diagnose import PairedData
+
+    if len(effects) != 1 or next(iter(effects)) not in design.effects:
+        return None
+    (name, s), = effects.items()
+    d = PairedData(obs, design)
+    if name not in d.grids or not d.outputs:
+        return None
+    s2, sh2 = [], []
+    for k in d.outputs:
+        sh = d._row_delta(k, name, np.full(d.n, float(s)))
+        ok = np.isfinite(d.y[k]) & np.isfinite(sh)
+        s2.append(d.sigma[k][ok] ** 2)
+        sh2.append(sh[ok] ** 2)
+    s2, sh2 = np.concatenate(s2), np.concatenate(sh2)
+    return math.sqrt(s2.mean() / (s2.mean() + sh2.mean())) if len(s2) else None
 
 
 def _truth_shift(design, effects: dict, output: str) -> np.ndarray:

@@ -26,10 +26,8 @@ import numpy as np
 import pandas as pd
 
 from embank_design.gap import check
-from embank_design.gap.api import load_surrogate
 from embank_design.gap.detectability import paired_se, seed_logs
 from embank_design.gap.observations import normalise
-from embank_design.gap.paired import assemble, plan_design, run_design
 from embank_design.gap.surrogate import transform
 from embank_design.gap.truth import OBSERVED_COLUMNS
 
@@ -41,16 +39,11 @@ def main() -> int:
     p.add_argument("--json", default=None)
     a = p.parse_args()
     chk = json.loads(Path(a.check).read_text())
-    sur = load_surrogate(None, a.data_dir)
-    pool = check.pool_observations(3, a.data_dir, sur.campaign)
-    seeds = tuple((chk.get("design") or {}).get("seeds") or (0, 1, 2))   # the check's own design seeds
-    plan = plan_design(pool, chk["resolution"], seeds=seeds, workers=1, data_dir=a.data_dir,
-                       model=chk.get("model", "2d"))
-    if plan.n_todo:
-        print(f"{plan.n_todo} design runs missing: run the check first", file=sys.stderr)
+    try:   # the check's own design seeds
+        pool, plan, runs, design = check.design_of_check(chk, a.data_dir)
+    except ValueError as exc:
+        print(exc, file=sys.stderr)
         return 2
-    runs = run_design(plan, 1, None, a.data_dir)
-    design = assemble(pool, plan, runs)
     logs = seed_logs(plan, runs)
     obs_dir = Path(a.data_dir) / chk["observations_dir"]
     out = []

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -28,25 +27,10 @@ import numpy as np
 import pandas as pd
 
 from embank_design.gap import check
-from embank_design.gap.api import load_surrogate
 from embank_design.gap.observations import normalise
-from embank_design.gap.paired import assemble, plan_design, run_design
-from embank_design.gap.paired_diagnose import PairedData
 
 
 SEED_SD_3D_TARGET = 0.15   # DESIGN §10: the 3D model must cut the seed scatter to this (log)
-
-
-def noise_ceiling_at(d: PairedData, name: str, s: float, seed_sd: float, k: int) -> float:
-    """The noise ceiling with the seed scatter replaced by `seed_sd` (the measurement scatter kept)."""
-    s2, sh2 = [], []
-    for out in d.outputs:
-        sh = d._row_delta(out, name, np.full(d.n, s))
-        ok = np.isfinite(d.y[out]) & np.isfinite(sh)
-        s2.append(seed_sd**2 * (1 + 1 / k) + d.meas[ok] ** 2)
-        sh2.append(sh[ok] ** 2)
-    s2, sh2 = np.concatenate(s2), np.concatenate(sh2)
-    return 1.0 - math.sqrt(s2.mean() / (s2.mean() + sh2.mean()))
 
 
 def main() -> int:
@@ -56,15 +40,12 @@ def main() -> int:
     p.add_argument("--json", default=None)
     a = p.parse_args()
     chk = json.loads(Path(a.check).read_text())
-    sur = load_surrogate(None, a.data_dir)
-    pool = check.pool_observations(3, a.data_dir, sur.campaign)
-    seeds = tuple((chk.get("design") or {}).get("seeds") or (0, 1, 2))
-    plan = plan_design(pool, chk["resolution"], seeds=seeds, workers=1, data_dir=a.data_dir,
-                       model=chk.get("model", "2d"))
-    if plan.n_todo:
-        print(f"{plan.n_todo} design runs missing: run the check first", file=sys.stderr)
+    try:
+        _, _, _, design = check.design_of_check(chk, a.data_dir)
+    except ValueError as exc:
+        print(exc, file=sys.stderr)
         return 2
-    design = assemble(pool, plan, run_design(plan, 1, None, a.data_dir))
+    seeds = design.seeds
     obs_dir = Path(a.data_dir) / chk["observations_dir"]
     out = []
     print(f"{a.check}: design seeds {list(seeds)}")
@@ -76,13 +57,13 @@ def main() -> int:
         obs = normalise(pd.read_csv(obs_dir / f"trial_{t['trial']:03d}.csv"))
         sub = design.subset(rows)
         sub.obs = obs
-        d = PairedData(obs, sub)
         ratio = check.oracle_shrink_ratio(obs, sub, t["truth"])
         got = t["shrink_ratio"] if t["best_effect"] is not None else 1.0
         rec = {"trial": t["trial"], "effect": name, "strength": s, "named": t["best_effect"],
                "shrink": 1.0 - got, "design_ceiling": None if ratio is None else 1.0 - ratio,
                "noise_ceiling": 1.0 - check.noise_shrink_ceiling(obs, sub, t["truth"]),
-               "noise_ceiling_seed_sd_0.15": noise_ceiling_at(d, name, s, SEED_SD_3D_TARGET, len(seeds))}
+               "noise_ceiling_seed_sd_0.15": 1.0 - check.noise_shrink_ceiling(obs, sub, t["truth"],
+                                                                            seed_sd=SEED_SD_3D_TARGET)}
         out.append(rec)
         print(f"trial {t['trial']:2d} {name}={s:+.2f} -> {t['best_effect'] or 'none'}: shrink {rec['shrink']:+.2f}, "
               f"design ceiling {rec['design_ceiling']:+.2f}, noise ceiling {rec['noise_ceiling']:+.2f} "

@@ -219,5 +219,7 @@ def test_the_noise_ceiling_falls_as_the_shift_grows(pool, design):
     # at 1.0 the force and duration move by several sigma (the synthetic signature): the ceiling
     # leaves well under the gap, though the outputs it does not move keep their noise
     assert ratios[1] < 0.6
+    # a smaller seed scatter (the measurement scatter kept) lowers the ceiling's ratio
+    assert noise_shrink_ceiling(obs, d, {"strain_rate": 1.0}, seed_sd=0.5 * syn.SEED_SD) < ratios[1]
     assert noise_shrink_ceiling(obs, d, {}) is None
     assert noise_shrink_ceiling(obs, d, {"foundation_compliance": 1.5}) is None

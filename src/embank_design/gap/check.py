@@ -396,6 +396,17 @@ def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, d
     return summary
 
 
+def _single_truth(obs: pd.DataFrame, design, effects: dict):
+    """(PairedData, name, strength) of a single in-library truth on the trial's rows, else None."""
+    from embank_design.gap.paired_diagnose import PairedData
+
+    if len(effects) != 1 or next(iter(effects)) not in design.effects:
+        return None
+    (name, s), = effects.items()
+    d = PairedData(obs, design)
+    return (d, name, float(s)) if name in d.grids and d.outputs else None
+
+
 def oracle_shrink_ratio(obs: pd.DataFrame, design, effects: dict) -> float | None:
     """The shrink's ceiling on a single-effect trial: held-out RMS log error (the diagnosis's own
     measure) after adding the truth at its true strength through the design's dose-response, over
@@ -404,42 +415,55 @@ def oracle_shrink_ratio(obs: pd.DataFrame, design, effects: dict) -> float | Non
     good the diagnosis: the design's shifts do not predict the fresh runs there (their own seed
     error), or the gap is mostly noise. None for null, two-effect and out-of-library truths."""
     from embank_design.gap.diagnose import rms
-    from embank_design.gap.paired_diagnose import PairedData, _flat
+    from embank_design.gap.paired_diagnose import _flat
 
-    if len(effects) != 1 or next(iter(effects)) not in design.effects:
+    one = _single_truth(obs, design, effects)
+    if one is None:
         return None
-    (name, s), = effects.items()
-    d = PairedData(obs, design)
-    if name not in d.grids or not d.outputs:
-        return None
+    d, name, s = one
     before = rms(_flat(d.residuals(None, None)))
-    after = rms(_flat(d.residuals(name, np.full(d.n, float(s)))))
+    after = rms(_flat(d.residuals(name, np.full(d.n, s))))
     return after / before if before > 0 else None
 
 
-def noise_shrink_ceiling(obs: pd.DataFrame, design, effects: dict) -> float | None:
+def noise_shrink_ceiling(obs: pd.DataFrame, design, effects: dict, seed_sd: float | None = None) -> float | None:
     """The shrink's ceiling set by the noise alone, as a ratio: sqrt(mean σ² / (mean σ² + mean
     shift²)) over the (row, output) pairs the trial reports, the shift being the truth's through
     the design. It is the expected RMS ratio if that shift were exact and only the noise σ (seed
     and measurement scatter) were left; the held-out RMS over every output counts the noise of the
     outputs the effect does not move, so this is below 1 − 0.5 only when the shift is large
-    against the noise across the rows. None where oracle_shrink_ratio is None."""
-    from embank_design.gap.paired_diagnose import PairedData
-
-    if len(effects) != 1 or next(iter(effects)) not in design.effects:
+    against the noise across the rows. `seed_sd` (log) replaces the design's seed scatter, the
+    measurement scatter kept. None where oracle_shrink_ratio is None."""
+    one = _single_truth(obs, design, effects)
+    if one is None:
         return None
-    (name, s), = effects.items()
-    d = PairedData(obs, design)
-    if name not in d.grids or not d.outputs:
-        return None
+    d, name, s = one
     s2, sh2 = [], []
     for k in d.outputs:
-        sh = d._row_delta(k, name, np.full(d.n, float(s)))
+        sh = d._row_delta(k, name, np.full(d.n, s))
         ok = np.isfinite(d.y[k]) & np.isfinite(sh)
-        s2.append(d.sigma[k][ok] ** 2)
+        sigma = d.sigma[k] if seed_sd is None else np.sqrt(design.noise_of(seed_sd) ** 2 + d.meas**2)
+        s2.append(np.broadcast_to(sigma, ok.shape)[ok] ** 2)
         sh2.append(sh[ok] ** 2)
     s2, sh2 = np.concatenate(s2), np.concatenate(sh2)
     return math.sqrt(s2.mean() / (s2.mean() + sh2.mean())) if len(s2) else None
+
+
+def design_of_check(chk: dict, data_dir="data"):
+    """(pool, plan, runs, design) of a stored paired check, on its own design seeds; every run
+    is read from the stored rows (ValueError naming the count if some are missing)."""
+    from embank_design.gap.api import load_surrogate
+    from embank_design.gap.paired import assemble, plan_design, run_design
+
+    sur = load_surrogate(None, data_dir)
+    pool = pool_observations(3, data_dir, sur.campaign)
+    seeds = tuple((chk.get("design") or {}).get("seeds") or (0, 1, 2))
+    plan = plan_design(pool, chk["resolution"], seeds=seeds, workers=1, data_dir=data_dir,
+                       model=chk.get("model", "2d"))
+    if plan.n_todo:
+        raise ValueError(f"{plan.n_todo} design runs of seeds {seeds} are missing: run the check first")
+    runs = run_design(plan, 1, None, data_dir)
+    return pool, plan, runs, assemble(pool, plan, runs)
 
 
 def _truth_shift(design, effects: dict, output: str) -> np.ndarray:

@@ -330,7 +330,11 @@ class PairedDesign:
 
     def noise(self, output: str) -> np.ndarray:
         """Seed scatter of a k-seed mean's prediction of one new run: sd * sqrt(1 + 1/k) (log)."""
-        return self.scatter[output] * math.sqrt(1.0 + 1.0 / len(self.seeds))
+        return self.noise_of(self.scatter[output])
+
+    def noise_of(self, seed_sd):
+        """The same for a given seed scatter `seed_sd` (log) on this design's k seeds."""
+        return seed_sd * math.sqrt(1.0 + 1.0 / len(self.seeds))
 
     def to_dict(self) -> dict:
         return {"source": "paired DEM design", "model": self.model, "resolution": self.resolution,

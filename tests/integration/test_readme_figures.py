@@ -106,3 +106,17 @@ def test_sizing_as_the_readme_states(sized_3000):
     assert f"{sized_3000['design_energy_kJ']:.0f}" == e_d
     assert f"{sized_3000['critical_energy_lower_kJ']:.0f}" == e_lo
     assert sized_3000["design_energy_kJ"] > sized_3000["critical_energy_lower_kJ"]
+
+
+def test_gap_blind_check_as_the_readme_states():
+    """The README's gap paragraph: the targets met, top-1 and its count, the shrink and its two
+    ceilings, as data/gap/blind_check.json holds them."""
+    met, = _readme(r"blind check on the paired design at campaign resolution meets \*\*(\d) of DESIGN §10's 5 targets")
+    top1, n_det = _readme(r"top-1 (\d\.\d\d) on the (\d+) detectable trials")
+    shrink, oracle, noise = _readme(r"median shrink (\d\.\d\d) \(target 0\.5\)\. Its ceilings are printed beside it: "
+                                    r"(\d\.\d\d) for the truth.*?, (\d\.\d\d) with that shift exact")
+    chk = json.loads((REPO / "data" / "gap" / "blind_check.json").read_text())
+    assert sum(chk["design_targets_met"].values()) == int(met) and len(chk["design_targets_met"]) == 5
+    assert f"{chk['top1_detectable']:.2f}" == top1 and chk["n_detectable"] == int(n_det)
+    assert f"{chk['median_shrink']:.2f}" == shrink
+    assert f"{chk['median_shrink_oracle']:.2f}" == oracle and f"{chk['median_shrink_noise_ceiling']:.2f}" == noise

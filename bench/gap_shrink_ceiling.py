@@ -28,6 +28,7 @@ import pandas as pd
 
 from embank_design.gap import check
 from embank_design.gap.observations import normalise
+from embank_design.gap.paired_diagnose import PairedData
 
 
 SEED_SD_3D_TARGET = 0.15   # DESIGN §10: the 3D model must cut the seed scatter to this (log)
@@ -45,10 +46,9 @@ def main() -> int:
     except ValueError as exc:
         print(exc, file=sys.stderr)
         return 2
-    seeds = design.seeds
     obs_dir = Path(a.data_dir) / chk["observations_dir"]
     out = []
-    print(f"{a.check}: design seeds {list(seeds)}")
+    print(f"{a.check}: design seeds {list(design.seeds)}")
     for t in chk["trials_detail"]:
         if not t.get("detectable") or t["kind"] != "one":
             continue
@@ -57,12 +57,12 @@ def main() -> int:
         obs = normalise(pd.read_csv(obs_dir / f"trial_{t['trial']:03d}.csv"))
         sub = design.subset(rows)
         sub.obs = obs
-        ratio = check.oracle_shrink_ratio(obs, sub, t["truth"])
-        got = t["shrink_ratio"] if t["best_effect"] is not None else 1.0
+        d = PairedData(obs, sub)
+        ratio = check.oracle_shrink_ratio(d, t["truth"])
         rec = {"trial": t["trial"], "effect": name, "strength": s, "named": t["best_effect"],
-               "shrink": 1.0 - got, "design_ceiling": None if ratio is None else 1.0 - ratio,
-               "noise_ceiling": 1.0 - check.noise_shrink_ceiling(obs, sub, t["truth"]),
-               "noise_ceiling_seed_sd_0.15": 1.0 - check.noise_shrink_ceiling(obs, sub, t["truth"],
+               "shrink": check.trial_shrink(t), "design_ceiling": None if ratio is None else 1.0 - ratio,
+               "noise_ceiling": 1.0 - check.noise_shrink_ceiling(d, t["truth"]),
+               "noise_ceiling_seed_sd_0.15": 1.0 - check.noise_shrink_ceiling(d, t["truth"],
                                                                             seed_sd=SEED_SD_3D_TARGET)}
         out.append(rec)
         print(f"trial {t['trial']:2d} {name}={s:+.2f} -> {t['best_effect'] or 'none'}: shrink {rec['shrink']:+.2f}, "

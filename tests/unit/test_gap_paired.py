@@ -193,15 +193,15 @@ def test_the_shrink_ceiling_is_the_truth_through_the_design(pool, design):
     _, _, d = design
     obs = normalise(observations(pool, {"strain_rate": 1.0}, scatter=0.05))
     d.obs = obs
-    ratio = oracle_shrink_ratio(obs, d, {"strain_rate": 1.0})
+    ratio = oracle_shrink_ratio(PairedData(obs, d), {"strain_rate": 1.0})
     # strain rate 1.0 moves the force and duration by several noise widths (the synthetic signature);
     # what is left is the seed and measurement scatter of the other outputs, well under the gap
     assert ratio is not None and ratio < 0.6
     r = diagnose_paired(obs, d)
     assert r["shrink"]["ratio"] >= ratio - 0.1   # a fitted strength does not beat the truth by more than noise
-    assert oracle_shrink_ratio(obs, d, {}) is None
-    assert oracle_shrink_ratio(obs, d, {"foundation_compliance": 1.5}) is None
-    assert oracle_shrink_ratio(obs, d, {"strain_rate": 1.0, "soil_cohesion": 1.0}) is None
+    assert oracle_shrink_ratio(PairedData(obs, d), {}) is None
+    assert oracle_shrink_ratio(PairedData(obs, d), {"foundation_compliance": 1.5}) is None
+    assert oracle_shrink_ratio(PairedData(obs, d), {"strain_rate": 1.0, "soil_cohesion": 1.0}) is None
 
 
 def test_the_noise_ceiling_falls_as_the_shift_grows(pool, design):
@@ -214,12 +214,12 @@ def test_the_noise_ceiling_falls_as_the_shift_grows(pool, design):
     for s in (0.5, 1.0):
         obs = normalise(observations(pool, {"strain_rate": s}, scatter=0.05))
         d.obs = obs
-        ratios.append(noise_shrink_ceiling(obs, d, {"strain_rate": s}))
+        ratios.append(noise_shrink_ceiling(PairedData(obs, d), {"strain_rate": s}))
     assert 0.0 < ratios[1] < ratios[0] < 1.0
     # at 1.0 the force and duration move by several sigma (the synthetic signature): the ceiling
     # leaves well under the gap, though the outputs it does not move keep their noise
     assert ratios[1] < 0.6
     # a smaller seed scatter (the measurement scatter kept) lowers the ceiling's ratio
-    assert noise_shrink_ceiling(obs, d, {"strain_rate": 1.0}, seed_sd=0.5 * syn.SEED_SD) < ratios[1]
-    assert noise_shrink_ceiling(obs, d, {}) is None
-    assert noise_shrink_ceiling(obs, d, {"foundation_compliance": 1.5}) is None
+    assert noise_shrink_ceiling(PairedData(obs, d), {"strain_rate": 1.0}, seed_sd=0.5 * syn.SEED_SD) < ratios[1]
+    assert noise_shrink_ceiling(PairedData(obs, d), {}) is None
+    assert noise_shrink_ceiling(PairedData(obs, d), {"foundation_compliance": 1.5}) is None

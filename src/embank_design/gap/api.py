@@ -347,13 +347,13 @@ def check_lines_paired(s: dict) -> list[str]:
 
 
 def _shrink_text(r: dict) -> str:
-    """A detectable trial's shrink beside its ceiling (gap.check.oracle_shrink_ratio)."""
+    """A detectable trial's scored shrink beside its two ceilings (gap.check)."""
+    from embank_design.gap.check import trial_shrink
+
     if not r.get("detectable"):
         return ""
-    got = r.get("shrink_ratio") if r.get("best_effect") is not None else 1.0
-    got = 1.0 - got if got is not None and math.isfinite(got) else None
     o, c = r.get("oracle_shrink_ratio"), r.get("noise_shrink_ceiling_ratio")
-    return (f", shrink {'-' if got is None else format(got, '.2f')}"
+    return (f", shrink {trial_shrink(r):.2f}"
             f" (ceilings {'-' if o is None else format(1.0 - o, '.2f')} design, "
             f"{'-' if c is None else format(1.0 - c, '.2f')} noise)")
 

@@ -243,8 +243,7 @@ def summarise(records: list[dict], trials: int, seed: int, simulator: str, sur: 
         b = r["best_effect"]
         return b is not None and (r["kind"] in ("none", "outside") or b not in r["truth"])
 
-    det_shrink = [1.0 - (r["shrink_ratio"] if r["best_effect"] is not None and r["shrink_ratio"] is not None
-                         and math.isfinite(r["shrink_ratio"]) else 1.0) for r in det]
+    det_shrink = [trial_shrink(r) for r in det]
     hashes = list(sur.ranges.get("model_hashes") or [])
     summary.update({
         "n_trials": trials, "n_dem_trials": trials if simulator == "dem" else 0,
@@ -320,7 +319,7 @@ def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, d
     whose noise the detectability table shows beside the paired design's."""
     from embank_design.campaign.runners import make_case_runner
     from embank_design.gap.paired import assemble, plan_design, run_design
-    from embank_design.gap.paired_diagnose import diagnose_paired
+    from embank_design.gap.paired_diagnose import PairedData, diagnose_paired
     from embank_design.gap.pool import OBSERVATION_SEEDS
 
     pool = pool_observations(per_series, data_dir, sur.campaign)
@@ -365,8 +364,9 @@ def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, d
         res = diagnose_paired(obs, sub, seed=seed + k)
         rec = _record(k, t, scatter, n_out, len(rows), res)
         rec.update(paired_shifts(sub, sur, t["effects"], scatter))
-        rec["oracle_shrink_ratio"] = oracle_shrink_ratio(obs, sub, t["effects"])
-        rec["noise_shrink_ceiling_ratio"] = noise_shrink_ceiling(obs, sub, t["effects"])
+        truth_data = PairedData(obs, sub)   # the design's shifts at this trial's rows, for both ceilings
+        rec["oracle_shrink_ratio"] = oracle_shrink_ratio(truth_data, t["effects"])
+        rec["noise_shrink_ceiling_ratio"] = noise_shrink_ceiling(truth_data, t["effects"])
         rec["rows"] = rows.tolist()
         rec["seeds"] = seeds.tolist()
         rec["outcomes"] = [str(o) for o in obs["outcome"]]
@@ -396,68 +396,74 @@ def run_check_paired(trials: int, seed: int, sur: Surrogate, workers: int = 1, d
     return summary
 
 
-def _single_truth(obs: pd.DataFrame, design, effects: dict):
-    """(PairedData, name, strength) of a single in-library truth on the trial's rows, else None."""
-    from embank_design.gap.paired_diagnose import PairedData
-
-    if len(effects) != 1 or next(iter(effects)) not in design.effects:
+def _single_truth(d, effects: dict) -> tuple[str, float] | None:
+    """(name, strength) of a single in-library truth the trial's PairedData `d` can shift, else None."""
+    if len(effects) != 1:
         return None
     (name, s), = effects.items()
-    d = PairedData(obs, design)
-    return (d, name, float(s)) if name in d.grids and d.outputs else None
+    return (name, float(s)) if name in d.grids and d.outputs else None
 
 
-def oracle_shrink_ratio(obs: pd.DataFrame, design, effects: dict) -> float | None:
-    """The shrink's ceiling on a single-effect trial: held-out RMS log error (the diagnosis's own
-    measure) after adding the truth at its true strength through the design's dose-response, over
-    that of the baseline. It is what a diagnosis that named the truth and fitted its strength
-    exactly would score, so a trial whose ceiling is near 1 cannot reach the shrink target however
-    good the diagnosis: the design's shifts do not predict the fresh runs there (their own seed
-    error), or the gap is mostly noise. None for null, two-effect and out-of-library truths."""
+def oracle_shrink_ratio(d, effects: dict) -> float | None:
+    """The shrink's ceiling on a single-effect trial (`d`: its PairedData): held-out RMS log
+    error (the diagnosis's own measure) after adding the truth at its true strength through the
+    design's dose-response, over that of the baseline. It is what a diagnosis that named the truth
+    and fitted its strength exactly would score, so a trial whose ceiling is near 1 cannot reach
+    the shrink target however good the diagnosis: the design's shifts do not predict the fresh
+    runs there (their own seed error), or the gap is mostly noise. None for null, two-effect and
+    out-of-library truths."""
     from embank_design.gap.diagnose import rms
     from embank_design.gap.paired_diagnose import _flat
 
-    one = _single_truth(obs, design, effects)
+    one = _single_truth(d, effects)
     if one is None:
         return None
-    d, name, s = one
+    name, s = one
     before = rms(_flat(d.residuals(None, None)))
     after = rms(_flat(d.residuals(name, np.full(d.n, s))))
     return after / before if before > 0 else None
 
 
-def noise_shrink_ceiling(obs: pd.DataFrame, design, effects: dict, seed_sd: float | None = None) -> float | None:
+def noise_shrink_ceiling(d, effects: dict, seed_sd: float | None = None) -> float | None:
     """The shrink's ceiling set by the noise alone, as a ratio: sqrt(mean σ² / (mean σ² + mean
-    shift²)) over the (row, output) pairs the trial reports, the shift being the truth's through
-    the design. It is the expected RMS ratio if that shift were exact and only the noise σ (seed
-    and measurement scatter) were left; the held-out RMS over every output counts the noise of the
-    outputs the effect does not move, so this is below 1 − 0.5 only when the shift is large
-    against the noise across the rows. `seed_sd` (log) replaces the design's seed scatter, the
-    measurement scatter kept. None where oracle_shrink_ratio is None."""
-    one = _single_truth(obs, design, effects)
+    shift²)) over the (row, output) pairs the trial reports (`d`: its PairedData), the shift being
+    the truth's through the design. It is the expected RMS ratio if that shift were exact and only
+    the noise σ (seed and measurement scatter) were left; the held-out RMS over every output
+    counts the noise of the outputs the effect does not move, so this is below 1 − 0.5 only when
+    the shift is large against the noise across the rows. `seed_sd` (log) replaces the design's
+    seed scatter, the measurement scatter kept. None where oracle_shrink_ratio is None."""
+    one = _single_truth(d, effects)
     if one is None:
         return None
-    d, name, s = one
+    name, s = one
     s2, sh2 = [], []
     for k in d.outputs:
         sh = d._row_delta(k, name, np.full(d.n, s))
         ok = np.isfinite(d.y[k]) & np.isfinite(sh)
-        sigma = d.sigma[k] if seed_sd is None else np.sqrt(design.noise_of(seed_sd) ** 2 + d.meas**2)
-        s2.append(np.broadcast_to(sigma, ok.shape)[ok] ** 2)
+        sigma = d.sigma[k] if seed_sd is None else np.sqrt(d.design.noise_of(seed_sd) ** 2 + d.meas**2)
+        s2.append(sigma[ok] ** 2)
         sh2.append(sh[ok] ** 2)
     s2, sh2 = np.concatenate(s2), np.concatenate(sh2)
     return math.sqrt(s2.mean() / (s2.mean() + sh2.mean())) if len(s2) else None
+
+
+def trial_shrink(r: dict) -> float:
+    """A trial record's scored shrink (DESIGN §10): 1 − its held-out ratio when an effect is named
+    and the ratio is finite, else 0."""
+    ratio = r.get("shrink_ratio")
+    named = r.get("best_effect") is not None and ratio is not None and math.isfinite(ratio)
+    return 1.0 - ratio if named else 0.0
 
 
 def design_of_check(chk: dict, data_dir="data"):
     """(pool, plan, runs, design) of a stored paired check, on its own design seeds; every run
     is read from the stored rows (ValueError naming the count if some are missing)."""
     from embank_design.gap.api import load_surrogate
-    from embank_design.gap.paired import assemble, plan_design, run_design
+    from embank_design.gap.paired import DEFAULT_SEEDS, assemble, plan_design, run_design
 
     sur = load_surrogate(None, data_dir)
     pool = pool_observations(3, data_dir, sur.campaign)
-    seeds = tuple((chk.get("design") or {}).get("seeds") or (0, 1, 2))
+    seeds = tuple((chk.get("design") or {}).get("seeds") or DEFAULT_SEEDS)
     plan = plan_design(pool, chk["resolution"], seeds=seeds, workers=1, data_dir=data_dir,
                        model=chk.get("model", "2d"))
     if plan.n_todo:
